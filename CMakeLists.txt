@@ -16,6 +16,7 @@ option(THIRDEYE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(THIRDEYE_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 option(THIRDEYE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(THIRDEYE_BUILD_BENCH "Build the benchmark programs" ON)
+option(THIRDEYE_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see fuzz/run.sh)" OFF)
 
 include(cmake/ThirdeyeHelpers.cmake)
 
@@ -59,4 +60,7 @@ if(THIRDEYE_BUILD_BENCH)
 endif()
 if(THIRDEYE_BUILD_TESTS AND EXISTS "${CMAKE_SOURCE_DIR}/tests/CMakeLists.txt")
   add_subdirectory(tests)
+endif()
+if(THIRDEYE_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -54,6 +54,9 @@ int main(int argc, char** argv) {
 #ifdef THIRDEYE_HAVE_RENDERER
   app::AddRenderCommand(app);
 #endif
+#ifdef THIRDEYE_HAVE_EXPERIMENTS
+  app::AddRunCommands(app, argc, argv);
+#endif
 #ifdef THIRDEYE_HAVE_CALIB
   app::AddCalibrateCommand(app);
   app::AddRectifyCommand(app);

@@ -1,26 +1,38 @@
 // calib_compare: thirdeye's rig calibration side by side with OpenCV on the
 // real captures in ../shared/data/calib, written as JSON.
-//   calib_compare [--data DIR] [--out FILE.json]
+//   calib_compare [--data DIR] [--out FILE.json] [--rendered DIR [--no-real]]
 // opencv-stereo: the same corners and model (opencv5) through OpenCV's
 // calibrateCamera + stereoCalibrate and through thirdeye without outlier
 // rejection (the like-for-like comparison), and thirdeye's default (with
 // rejection). multiview-3cams: thirdeye (rational8) against the reference
-// poses of OpenCV's multiview test.
+// poses of OpenCV's multiview test. --rendered: the renderer's captures
+// (thirdeye render configs/render/calibration.yaml --out DIR) against the true
+// rig, beside OpenCV's calibrateCamera + stereoCalibrate on the same corners,
+// the detector's own error and a control with exact corners plus noise.
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <opencv2/calib3d.hpp>
+#include <random>
 #include <string>
 
 #include "thirdeye/calib/calibrate.h"
+#include "thirdeye/calib/compare.h"
 #include "thirdeye/calib/rectify.h"
 #include "thirdeye/calib/sources.h"
 #include "thirdeye/calib/uncertainty.h"
 #include "thirdeye/core/error.h"
+#include "thirdeye/io/rig_io.h"
 
 using namespace thirdeye;
 using namespace thirdeye::calib;
@@ -121,6 +133,44 @@ json OpenCVStereo(const std::string& dir) {
   return out;
 }
 
+// Cross-validation over random halvings of the frames: one split is one draw
+// of a few dominant error modes, so only the pooled ratio of RMS difference to
+// RMS prediction says whether the covariance misses something (1 if not).
+json RandomSplits(const CalibrationData& data, const CalibrationOptions& options, int from, int to,
+                  int splits = 8) {
+  std::mt19937 rng(11);
+  json out;
+  double sum_z2 = 0;
+  int used = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < splits; ++s) {
+    std::vector<int> frames(data.NumFrames());
+    std::iota(frames.begin(), frames.end(), 0);
+    std::shuffle(frames.begin(), frames.end(), rng);
+    const size_t half = frames.size() / 2;
+    std::vector<int> a(frames.begin(), frames.begin() + half),
+        b(frames.begin() + half, frames.end());
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    CrossValidation cv;
+    try {
+      cv = CrossValidateHalves(data, options, a, b, from, to);
+    } catch (const InputError& e) {  // a half that does not determine the rig
+      out["failed_splits"].push_back(e.what());
+      continue;
+    }
+    out["splits"].push_back({{"rms_difference_px", cv.rms_difference_px},
+                             {"rms_predicted_px", cv.rms_predicted_px},
+                             {"normalized_rms", cv.normalized_rms},
+                             {"grid_points", cv.grid_points}});
+    sum_z2 += cv.normalized_rms * cv.normalized_rms;
+    ++used;
+  }
+  out["pooled_normalized_rms"] = used > 0 ? std::sqrt(sum_z2 / used) : 0.0;
+  out["seconds"] = Seconds(t0);
+  return out;
+}
+
 json Multiview(const std::string& dir) {
   BoardSpec board;
   board.kind = PatternKind::kAsymmetricCircles;
@@ -164,13 +214,238 @@ json Multiview(const std::string& dir) {
     out["cam_1_to_cam_3_uncertainty"] = {
         {"depth_m", u.depth_m}, {"mean_px", u.mean_px}, {"max_px", u.max_px}};
   }
+  out["cross_validation_random_splits_cam_1_to_cam_3"] = RandomSplits(loaded.data, options, 1, 2);
   t0 = std::chrono::steady_clock::now();
   const CrossValidation cv = CrossValidate(loaded.data, options, 1, 2);
   out["cross_validation_cam_1_to_cam_3"] = {{"depth_m", cv.depth_m},
                                             {"mean_difference_px", cv.mean_difference_px},
                                             {"max_difference_px", cv.max_difference_px},
                                             {"mean_predicted_px", cv.mean_predicted_px},
+                                            {"rms_difference_px", cv.rms_difference_px},
+                                            {"rms_predicted_px", cv.rms_predicted_px},
+                                            {"normalized_rms", cv.normalized_rms},
                                             {"seconds", Seconds(t0)}};
+  return out;
+}
+
+json ErrorsJson(const std::vector<CameraErrors>& errors) {
+  json out;
+  for (const CameraErrors& e : errors) {
+    out[e.name] = {{"fx_rel", e.fx_rel},
+                   {"fy_rel", e.fy_rel},
+                   {"cx_px", e.cx_px},
+                   {"cy_px", e.cy_px},
+                   {"k1", e.distortion[0]},
+                   {"k2", e.distortion[1]},
+                   {"p1", e.distortion[2]},
+                   {"p2", e.distortion[3]},
+                   {"k3", e.distortion[4]},
+                   {"rotation_deg", e.rotation_deg},
+                   {"centre_mm", 1e3 * e.center_m}};
+  }
+  return out;
+}
+
+// OpenCV on the same detections: calibrateCamera per camera, then
+// stereoCalibrate of the first camera with each other one on the frames both
+// saw (the first camera's intrinsics from its pair with the second).
+Rig OpenCVRig(const CalibrationData& data, json& stats) {
+  Rig rig;
+  std::vector<cv::Mat> k(data.NumCameras()), d(data.NumCameras());
+  for (int c = 0; c < data.NumCameras(); ++c) {
+    std::vector<std::vector<cv::Point3f>> obj;
+    std::vector<std::vector<cv::Point2f>> img;
+    for (int f = 0; f < data.NumFrames(); ++f) {
+      if (!data.Sees(f, c)) continue;
+      obj.push_back(data.board.ObjectPoints());
+      img.push_back(data.points[f][c]);
+    }
+    std::vector<cv::Mat> rv, tv;
+    const double rms = cv::calibrateCamera(obj, img, data.image_sizes[c], k[c], d[c], rv, tv);
+    stats["calibrateCamera_rms_px"][data.camera_names[c]] = rms;
+  }
+  for (int c = 0; c < data.NumCameras(); ++c) {
+    RigCamera rc;
+    rc.name = data.camera_names[c];
+    if (c > 0) {
+      std::vector<std::vector<cv::Point3f>> obj;
+      std::vector<std::vector<cv::Point2f>> a, b;
+      for (int f = 0; f < data.NumFrames(); ++f) {
+        if (!data.Sees(f, 0) || !data.Sees(f, c)) continue;
+        obj.push_back(data.board.ObjectPoints());
+        a.push_back(data.points[f][0]);
+        b.push_back(data.points[f][c]);
+      }
+      cv::Mat k0 = k[0].clone(), d0 = d[0].clone(), r, t, e, fm, per_view;
+      const double rms = cv::stereoCalibrate(
+          obj, a, b, k0, d0, k[c], d[c], data.image_sizes[0], r, t, e, fm, per_view,
+          cv::CALIB_USE_INTRINSIC_GUESS,
+          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-12));
+      double s = 0;
+      for (int i = 0; i < per_view.rows; ++i) s += std::pow(per_view.at<double>(i, 1), 2);
+      stats["stereoCalibrate"][rc.name] = {{"frames", obj.size()},
+                                           {"returned_rms", rms},
+                                           {"rms_px_per_point", std::sqrt(s / per_view.rows)}};
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) rc.cam_from_rig.rotation(i, j) = r.at<double>(i, j);
+        rc.cam_from_rig.translation[i] = t.at<double>(i);
+      }
+      if (c == 1) {
+        k[0] = k0;
+        d[0] = d0;
+      }
+    }
+    rig.cameras.push_back(rc);
+  }
+  for (int c = 0; c < data.NumCameras(); ++c) {
+    Camera& cam = rig.cameras[c].camera;
+    cam.width = data.image_sizes[c].width;
+    cam.height = data.image_sizes[c].height;
+    cam.fx = k[c].at<double>(0, 0);
+    cam.fy = k[c].at<double>(1, 1);
+    cam.cx = k[c].at<double>(0, 2);
+    cam.cy = k[c].at<double>(1, 2);
+    cam.model = DistortionModel::kOpenCV5;
+    for (int i = 0; i < 5; ++i) cam.distortion[i] = d[c].at<double>(i);
+  }
+  return rig;
+}
+
+// Captures written by `thirdeye render configs/render/calibration.yaml --out DIR`.
+json Rendered(const std::string& dir) {
+  const Rig truth = ReadRig(dir + "/rig_true.yaml");
+  const YAML::Node board_yaml = YAML::LoadFile(dir + "/board.yaml");
+  BoardSpec board;
+  board.cols = board_yaml["board"]["inner_corners"][0].as<int>();
+  board.rows = board_yaml["board"]["inner_corners"][1].as<int>();
+  board.square_m = board_yaml["board"]["square_m"].as<double>();
+  std::vector<CameraSource> sources;
+  for (const RigCamera& rc : truth.cameras) {
+    sources.push_back({rc.name, dir + "/" + rc.name + "/*.png", "", "", {}});
+  }
+  const LoadedObservations loaded = LoadObservations(sources, board, {});
+  const CalibrationData& data = loaded.data;
+  // The true board poses: frame key NNN is capture index NNN.
+  std::map<std::string, Rigid3d> left_from_board;
+  for (const YAML::Node& capture : board_yaml["captures"]) {
+    const auto r = capture["left_from_board"]["R"].as<std::vector<double>>();
+    const auto t = capture["left_from_board"]["t"].as<std::vector<double>>();
+    Rigid3d pose;
+    for (int i = 0; i < 9; ++i) pose.rotation(i / 3, i % 3) = r[i];
+    pose.translation = Eigen::Vector3d(t[0], t[1], t[2]);
+    left_from_board[fmt::format("{:03d}", capture["index"].as<int>())] = pose;
+  }
+  // Detected corners against the true projections: what the detector adds to
+  // the calibration, and the same frames projected exactly with Gaussian noise
+  // of that size (the control: what the solver does with ideal corners).
+  json out;
+  CalibrationData ideal = data;
+  std::mt19937 rng(5);
+  const auto object = board.ObjectPoints();
+  for (int c = 0; c < data.NumCameras(); ++c) {
+    int found = 0;
+    for (const ImageDetection& d : loaded.detections[c]) found += d.detection.found;
+    const RigCamera& cam = truth.cameras[c];
+    const Rigid3d cam_from_left = cam.cam_from_rig * truth.cameras[0].cam_from_rig.Inverse();
+    double sum2 = 0, sum_radial = 0, sum_rr = 0, sum_r2 = 0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int n = 0, flipped = 0;
+    std::vector<std::vector<Eigen::Vector2d>> projected(data.NumFrames());
+    for (int f = 0; f < data.NumFrames(); ++f) {
+      if (!data.Sees(f, c)) continue;
+      const auto pose = left_from_board.find(data.frame_keys[f]);
+      if (pose == left_from_board.end()) {
+        throw InputError("board.yaml has no capture " + data.frame_keys[f]);
+      }
+      std::vector<Eigen::Vector2d>& p = projected[f];
+      for (const cv::Point3f& o : object) {
+        p.push_back(
+            cam.camera.Project(cam_from_left * (pose->second * Eigen::Vector3d(o.x, o.y, 0))));
+      }
+      // The renderer's board starts with a dark square; the detector orders
+      // this colour-asymmetric board light square first, i.e. turned by 180
+      // degrees (point k is the renderer's point N-1-k). Match either order.
+      auto misfit = [&](bool reverse) {
+        double m = 0;
+        for (size_t k = 0; k < p.size(); ++k) {
+          const Eigen::Vector2d& q = p[reverse ? p.size() - 1 - k : k];
+          m += std::hypot(data.points[f][c][k].x - q.x(), data.points[f][c][k].y - q.y());
+        }
+        return m;
+      };
+      if (misfit(true) < misfit(false)) {
+        std::reverse(p.begin(), p.end());
+        ++flipped;
+      }
+      for (size_t k = 0; k < p.size(); ++k) {
+        const Eigen::Vector2d e(data.points[f][c][k].x - p[k].x(),
+                                data.points[f][c][k].y - p[k].y());
+        const Eigen::Vector2d radius(p[k].x() - cam.camera.cx, p[k].y() - cam.camera.cy);
+        sum += e;
+        sum2 += e.squaredNorm();
+        sum_radial += e.dot(radius.normalized());
+        sum_rr += e.dot(radius);  // slope of the radial error against the radius
+        sum_r2 += radius.squaredNorm();
+        ++n;
+      }
+    }
+    const double rms = std::sqrt(sum2 / n);
+    out["detection"][cam.name] = {{"images", loaded.detections[c].size()},
+                                  {"found", found},
+                                  {"corners", n},
+                                  {"frames_in_reversed_order", flipped},
+                                  {"rms_px_per_point", rms},
+                                  {"mean_error_px", {sum.x() / n, sum.y() / n}},
+                                  {"mean_radial_error_px", sum_radial / n},
+                                  {"radial_error_per_px_of_radius", sum_rr / sum_r2}};
+    std::normal_distribution<double> noise(0, rms / std::sqrt(2.0));
+    for (int f = 0; f < data.NumFrames(); ++f) {
+      for (size_t k = 0; k < projected[f].size(); ++k) {
+        ideal.points[f][c][k] =
+            cv::Point2f(projected[f][k].x() + noise(rng), projected[f][k].y() + noise(rng));
+      }
+    }
+  }
+  const CalibrationResult ideal_res = CalibrateRig(ideal, {});
+  out["control_exact_corners_plus_noise"] = ErrorsJson(CompareRigs(ideal_res.ToRig(), truth));
+  const double baseline = truth.cameras[1].cam_from_rig.CenterInA().norm();
+  out["true_baseline_m"] = baseline;
+  auto t0 = std::chrono::steady_clock::now();
+  const CalibrationResult res = CalibrateRig(data, {});
+  json te;
+  te["seconds"] = Seconds(t0);
+  for (const CameraResult& c : res.cameras) {
+    te["cameras"].push_back(CameraJson(c));
+    te["stddev"][c.name] = c.stddev;
+  }
+  te["errors"] = ErrorsJson(CompareRigs(res.ToRig(), truth));
+  te["baseline_error_mm"] = 1e3 * (res.cameras[1].cam_from_rig.CenterInA().norm() - baseline);
+  if (res.covariance_ok && res.cameras.size() > 2) {
+    const auto u = EstimateTransferUncertainty(res, 0, 2, res.working_distance_m);
+    te["left_to_third_uncertainty"] = {
+        {"depth_m", u.depth_m}, {"mean_px", u.mean_px}, {"max_px", u.max_px}};
+  }
+  out["thirdeye"] = te;
+  json ocv;
+  t0 = std::chrono::steady_clock::now();
+  const Rig cv_rig = OpenCVRig(data, ocv);
+  ocv["seconds"] = Seconds(t0);
+  ocv["errors"] = ErrorsJson(CompareRigs(cv_rig, truth));
+  ocv["baseline_error_mm"] = 1e3 * (cv_rig.cameras[1].cam_from_rig.CenterInA().norm() - baseline);
+  out["opencv"] = ocv;
+  if (res.cameras.size() > 2) {
+    t0 = std::chrono::steady_clock::now();
+    out["cross_validation_random_splits_left_to_third"] = RandomSplits(data, {}, 0, 2);
+    const CrossValidation cv = CrossValidate(data, {}, 0, 2);
+    out["cross_validation_left_to_third"] = {{"depth_m", cv.depth_m},
+                                             {"mean_difference_px", cv.mean_difference_px},
+                                             {"max_difference_px", cv.max_difference_px},
+                                             {"mean_predicted_px", cv.mean_predicted_px},
+                                             {"rms_difference_px", cv.rms_difference_px},
+                                             {"rms_predicted_px", cv.rms_predicted_px},
+                                             {"normalized_rms", cv.normalized_rms},
+                                             {"seconds", Seconds(t0)}};
+  }
   return out;
 }
 
@@ -181,12 +456,21 @@ int main(int argc, char** argv) {
   const char* env = std::getenv("THIRDEYE_DATA");
   std::string data = env ? env : "../shared/data", out;
   app.add_option("--data", data, "data root holding calib/")->capture_default_str();
+  std::string rendered;
   app.add_option("--out", out, "JSON file to write (default: stdout)");
+  app.add_option("--rendered", rendered,
+                 "also calibrate the captures of `thirdeye render configs/render/calibration.yaml "
+                 "--out DIR` and compare with DIR/rig_true.yaml and OpenCV");
+  bool skip_real = false;
+  app.add_flag("--no-real", skip_real, "skip the real captures (with --rendered)");
   CLI11_PARSE(app, argc, argv);
   try {
     json result;
-    result["opencv_stereo"] = OpenCVStereo(data + "/calib/opencv-stereo");
-    result["multiview_3cams"] = Multiview(data + "/calib/opencv-multiview-3cams-one-line");
+    if (!skip_real) {
+      result["opencv_stereo"] = OpenCVStereo(data + "/calib/opencv-stereo");
+      result["multiview_3cams"] = Multiview(data + "/calib/opencv-multiview-3cams-one-line");
+    }
+    if (!rendered.empty()) result["rendered"] = Rendered(rendered);
     const std::string text = result.dump(2) + "\n";
     if (out.empty()) {
       std::fputs(text.c_str(), stdout);

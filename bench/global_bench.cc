@@ -5,7 +5,7 @@
 // matcher's own peak is the difference. Accuracy: % of non-occluded pixels
 // with |d - gt| > 1 after filling holes by background. Writes JSON.
 //
-//   global_bench [--data ../shared/data] [--runs gc,bp,bp_colour,gem,lgbs]
+//   global_bench [--data ../shared/data] [--runs gc,gc4,bp,bp_paper,gem,lgbs,ssd9]
 //                [--scenes tsukuba,venus,teddy,cones] [--threads 1]
 //                [--set gc.max_iterations=2 ...] [--out results/global_bench.json]
 #include <fmt/format.h>
@@ -44,11 +44,17 @@ struct Run {
 const std::map<std::string, Run>& KnownRuns() {
   static const std::map<std::string, Run> runs = {
       {"gc", {"gc", {}}},
+      {"gc4", {"gc", {{"max_iterations", "4"}}}},  // the sweep cap of Kolmogorov's code
       {"gc_swap", {"gc", {{"moves", "swap"}}}},
       {"bp", {"bp", {}}},
-      {"bp_colour",
+      // Felzenszwalb & Huttenlocher's constants on luma (bp's defaults differ: bp.h).
+      {"bp_paper",
        {"bp",
-        {{"use_color", "true"}, {"sigma", "0"}, {"data_weight", "0.1"}, {"disc_truncation", "2"}}}},
+        {{"use_color", "false"},
+         {"sigma", "0.7"},
+         {"data_weight", "0.07"},
+         {"data_truncation", "15"},
+         {"disc_truncation", "1.7"}}}},
       {"gem", {"gem", {}}},
       {"lgbs", {"lgbs", {}}},
       {"ssd9",
@@ -159,7 +165,7 @@ std::vector<std::string> Split(const std::string& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Time, memory and accuracy of gc, bp, gem and lgbs on Middlebury v2"};
-  std::string data = "../shared/data", runs_text = "gc,bp,bp_colour,gem,lgbs,ssd9";
+  std::string data = "../shared/data", runs_text = "gc,gc4,bp,bp_paper,gem,lgbs,ssd9";
   std::string scenes_text = "tsukuba,venus,teddy,cones", out;
   std::vector<std::string> sets;
   int threads = 1;
@@ -178,7 +184,9 @@ int main(int argc, char** argv) {
       std::cerr << "--set needs run.key=value with a known run, got '" << s << "'\n";
       return 2;
     }
-    runs[s.substr(0, dot)].params.insert(thirdeye::ParseKeyValue(s.substr(dot + 1)));
+    // Overrides replace the run's own settings.
+    const auto [key, value] = thirdeye::ParseKeyValue(s.substr(dot + 1));
+    runs[s.substr(0, dot)].params[key] = value;
   }
   nlohmann::json report = nlohmann::json::array();
   fmt::print("{:<10} {:<8} {:>8} {:>8} {:>10} {:>8} {:>8}\n", "run", "scene", "wall s", "cpu s",

@@ -1,7 +1,8 @@
 // Accuracy and time of the segment/shape matchers (sfa, msa) against the sad
 // baseline on the Middlebury v2 evaluation set: % of non-occluded (and all)
-// pixels with |d - gt| > 1 after filling holes by background, and the
-// wall-clock time of Match(). Writes a JSON report.
+// pixels with |d - gt| > 1 after filling holes by background, and the CPU
+// time of Match() (all threads; the machine is shared, so wall-clock time is
+// reported too but is noisy). Writes a JSON report.
 //
 //   segment_bench [--data ../shared/data] [--matchers sfa,msa,sad]
 //                 [--set sfa.smoothness=4 ...] [--threads 0] [--out bench/segment.json]
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -28,6 +30,13 @@
 #include "thirdeye/matchers/sfa.h"
 
 namespace {
+
+// CPU time of this process (all threads), seconds.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // % of mask pixels (255) whose disparity is missing or off by more than 1 px.
 double BadPercent(const cv::Mat& disparity, const cv::Mat& gt, const cv::Mat& mask) {
@@ -131,8 +140,10 @@ int main(int argc, char** argv) {
       for (const auto& name : matchers) {
         const auto matcher = registry.Create(name, overrides[name]);
         const auto t0 = std::chrono::steady_clock::now();
+        const double cpu0 = ProcessCpuSeconds();
         thirdeye::MatchResult r =
             matcher->Match({f.left, f.right, f.min_disparity, f.max_disparity});
+        const double cpu_seconds = ProcessCpuSeconds() - cpu0;
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         thirdeye::FillHolesByBackground(r.disparity);
@@ -163,11 +174,13 @@ int main(int argc, char** argv) {
             DumpImages(dump_dir + "/" + scene + "_cheapest", det.cheapest_plane, f);
         }
         if (!dump_dir.empty()) DumpImages(dump_dir + "/" + scene + "_" + name, r.disparity, f);
-        fmt::print("{:8s} {:4s} nonocc {:6.2f}  all {:6.2f}  time {:6.2f} s  ({})\n", scene, name,
-                   nonocc, all, seconds, registry.Params(name, overrides[name]).ToString());
+        fmt::print("{:8s} {:4s} nonocc {:6.2f}  all {:6.2f}  cpu {:6.2f} s  wall {:6.2f} s  ({})\n",
+                   scene, name, nonocc, all, cpu_seconds, seconds,
+                   registry.Params(name, overrides[name]).ToString());
         report[name][scene] = {{"nonocc_bad1", nonocc},
                                {"all_bad1", all},
-                               {"seconds", seconds},
+                               {"cpu_seconds", cpu_seconds},
+                               {"wall_seconds", seconds},
                                {"params", registry.Params(name, overrides[name]).ToString()}};
       }
     }

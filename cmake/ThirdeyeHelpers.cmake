@@ -18,6 +18,24 @@ endif()
 if(THIRDEYE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen 3.4 stops trusting malloc's 16-byte alignment when __SANITIZE_ADDRESS__
+  # is defined and switches to its handmade allocator (offset stored before the
+  # block). The uninstrumented Debian libceres keeps plain malloc/free, so an
+  # Eigen matrix allocated on one side and freed on the other is a bad free
+  # (e.g. GradientChecker::ProbeResults, Covariance). ASan's malloc is 16-byte
+  # aligned on x86-64, so keep Eigen's normal allocator, as libceres has it.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+# Fuzzing: every library gets libFuzzer's coverage instrumentation and the
+# sanitizers, so a fuzz target sees memory errors and undefined behaviour as
+# crashes; the fuzz executables add -fsanitize=fuzzer (fuzz/CMakeLists.txt).
+if(THIRDEYE_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "THIRDEYE_BUILD_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # thirdeye_add_library(NAME SOURCES ... DEPS ...): library thirdeye_NAME with src/ as include root.

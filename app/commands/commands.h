@@ -19,5 +19,7 @@ void AddDemoCommand(CLI::App& app);       // demo.cc
 void AddRenderCommand(CLI::App& app);     // render.cc
 void AddCalibrateCommand(CLI::App& app);  // calibrate.cc
 void AddRectifyCommand(CLI::App& app);    // rectify.cc
+// run, run-job and report (run.cc); argv is recorded in the run metadata.
+void AddRunCommands(CLI::App& app, int argc, char** argv);
 
 }  // namespace thirdeye::app

@@ -37,8 +37,13 @@ Camera NominalCamera(const cv::Mat& image) {
 }
 
 void Run(const EvaluateArgs& a) {
+  if (!a.json.empty()) CheckOutputPath(a.json);  // before the work, not after
   const cv::Mat left = ReadImage(a.left);
   const cv::Mat third = ReadImage(a.third);
+  // Checked here (ComputePredictionError checks it too) so that the message names the files.
+  if (left.channels() != third.channels())
+    throw InputError("left " + a.left + " is " + DescribeImage(left) + " but third " + a.third +
+                     " is " + DescribeImage(third) + " (grey and colour mixed)");
   const cv::Mat disparity = ReadDisparity(a.disparity, a.disparity_scale);
   if (disparity.size() != left.size())
     throw InputError("disparity map is " + std::to_string(disparity.cols) + "x" +
@@ -172,8 +177,9 @@ void AddEvaluateCommand(CLI::App& app) {
   cmd->add_option("--save-images", a->save_images, "write synthesized/error/accuracy PNGs here");
   cmd->add_option("--json", a->json, "write the scores as JSON");
   cmd->callback([a, offset, rig] {
+    // A usage error (exit 2), like any other missing required option.
     if (offset->count() == 0 && rig->count() == 0)
-      throw InputError("give the third view's position: --third-offset K or --rig rig.yaml");
+      throw CLI::RequiredError("the third view's position (--third-offset K or --rig rig.yaml)");
     Run(*a);
   });
 }

@@ -8,6 +8,7 @@
 #include "thirdeye/core/image.h"
 #include "thirdeye/core/log.h"
 #include "thirdeye/io/image_io.h"
+#include "thirdeye/io/visualize.h"
 #include "thirdeye/matchers/registry.h"
 
 namespace thirdeye::app {
@@ -20,26 +21,10 @@ struct MatchArgs {
   std::vector<std::string> sets;
 };
 
-// A false-colour PNG of a disparity map (invalid = black) for a quick look.
-cv::Mat Colorize(const cv::Mat& d, int min_disp, int max_disp) {
-  cv::Mat out(d.size(), CV_8UC3, cv::Scalar::all(0));
-  const double span = std::max(1, max_disp - min_disp);
-  for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      const float v = d.at<float>(y, x);
-      if (std::isnan(v)) continue;
-      const double t = std::clamp((v - min_disp) / span, 0.0, 1.0);
-      // A perceptually ordered ramp: dark blue -> cyan -> yellow -> red.
-      const double r = std::clamp(1.5 - std::abs(4 * t - 3), 0.0, 1.0);
-      const double g = std::clamp(1.5 - std::abs(4 * t - 2), 0.0, 1.0);
-      const double b = std::clamp(1.5 - std::abs(4 * t - 1), 0.0, 1.0);
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(255 * r), static_cast<uchar>(255 * g),
-                                          static_cast<uchar>(255 * b));
-    }
-  return out;
-}
-
 void Run(const MatchArgs& a) {
+  // Every output checked first: no matching for nothing, no PFM without its PNG.
+  CheckOutputPath(a.out);
+  if (!a.png.empty()) CheckOutputPath(a.png);
   std::map<std::string, std::string> overrides;
   for (const auto& s : a.sets) overrides.insert(ParseKeyValue(s));
   const auto& reg = MatcherRegistry::Global();
@@ -52,13 +37,17 @@ void Run(const MatchArgs& a) {
   if (in.left.size() != in.right.size())
     throw InputError("left " + a.left + " is " + DescribeImage(in.left) + " but right " + a.right +
                      " is " + DescribeImage(in.right));
+  // Checked here too (the registry checks it) so that the message names the files.
+  if (in.left.type() != in.right.type())
+    throw InputError("left " + a.left + " is " + DescribeImage(in.left) + " but right " + a.right +
+                     " is " + DescribeImage(in.right) + " (grey and colour or bit depths mixed)");
   spdlog::info("matching {} ({}) with {} [{}], disparities {}..{}", a.left, DescribeImage(in.left),
                a.algo, reg.Params(a.algo, overrides).ToString(), a.min_disp, a.max_disp);
   const auto t0 = std::chrono::steady_clock::now();
   const MatchResult r = matcher->Match(in);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   WritePfm(a.out, r.disparity);
-  if (!a.png.empty()) WriteImage(a.png, Colorize(r.disparity, a.min_disp, a.max_disp));
+  if (!a.png.empty()) WriteImage(a.png, ColorizeDisparity(r.disparity, a.min_disp, a.max_disp));
   std::printf("wrote %s: %dx%d, density %.1f %%, %.3f s\n", a.out.c_str(), r.disparity.cols,
               r.disparity.rows, 100 * Density(r.disparity), secs);
 }

@@ -36,7 +36,7 @@ void AddRenderCommand(CLI::App& app) {
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->callback([o] {
-    const ConfigMap root = render::LoadConfigWithOverrides(o->config, o->sets);
+    const ConfigMap root = LoadConfigWithOverrides(o->config, o->sets);
     if (root.Has("mode") && root.GetString("mode") == "calibration") {
       render::RenderCalibrationCaptures(render::ParseCalibrationConfig(root), o->out, o->frames);
       ExitCode() = 0;

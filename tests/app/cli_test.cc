@@ -1,15 +1,13 @@
 // End-to-end tests of the command line: real invocations of the built
 // `thirdeye` binary, their exit codes, messages and outputs.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_util.h"
 #include "thirdeye/core/image.h"
 #include "thirdeye/core/testing.h"
 #include "thirdeye/io/image_io.h"
@@ -19,25 +17,8 @@ namespace fs = std::filesystem;
 namespace thirdeye {
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CliRun Thirdeye(const std::string& args) {
-  const char* env = std::getenv("THIRDEYE_BIN");
-  const std::string bin = env && *env ? env : THIRDEYE_BIN_DIR;
-  const std::string cmd = bin + "/thirdeye --quiet " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using testing::CliRun;
+using testing::Thirdeye;
 
 double AccuratePercent(const std::string& json_path) {
   std::ifstream in(json_path);
@@ -47,8 +28,8 @@ double AccuratePercent(const std::string& json_path) {
 
 TEST(Cli, HelpAndUsageErrors) {
   EXPECT_EQ(Thirdeye("--help").exit_code, 0);
-  for (const char* sub :
-       {"match", "evaluate", "list", "demo", "validate", "render", "calibrate", "rectify"})
+  for (const char* sub : {"match", "evaluate", "list", "demo", "validate", "render", "calibrate",
+                          "rectify", "run", "report"})
     EXPECT_EQ(Thirdeye(std::string(sub) + " --help").exit_code, 0) << sub;
   const CliRun missing = Thirdeye("match --algo sad");
   EXPECT_EQ(missing.exit_code, 2);
@@ -114,58 +95,6 @@ TEST(Cli, TsukubaGroundTruthPredictsTheThirdViewFarBetterThanZero) {
   std::ifstream in(tmp + "/gt.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j.at("ground_truth").at("bad1_nonocc").get<double>(), 0.0);
-}
-
-TEST(Cli, BadInputGivesAClearErrorAndNonZeroExit) {
-  const std::string dir = testing::TempDir("cli_bad");
-  WriteShiftedPair(dir, 80, 40);
-  const std::string pair = " --left " + dir + "/left.png --right " + dir + "/right.png";
-  auto expect_error = [](const CliRun& r, const std::string& needle) {
-    EXPECT_NE(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find(needle), std::string::npos)
-        << "expected '" << needle << "' in: " << r.output;
-  };
-  // Missing file, named.
-  expect_error(Thirdeye("match --algo sad --left " + dir + "/nope.png --right " + dir +
-                        "/right.png --max-disp 8 --out " + dir + "/d.pfm"),
-               "nope.png");
-  // Unknown matcher: the known ones are listed.
-  expect_error(Thirdeye("match --algo sadd" + pair + " --max-disp 8 --out " + dir + "/d.pfm"),
-               "known: sad, ssd");
-  // Unknown parameter and bad value.
-  expect_error(
-      Thirdeye("match --algo sad" + pair + " --max-disp 8 --set windw=3 --out " + dir + "/d.pfm"),
-      "windw");
-  expect_error(
-      Thirdeye("match --algo sad" + pair + " --max-disp 8 --set window=4 --out " + dir + "/d.pfm"),
-      "window");
-  // Disparity range wider than the image.
-  expect_error(Thirdeye("match --algo sad" + pair + " --max-disp 500 --out " + dir + "/d.pfm"),
-               "max disparity");
-  // Size mismatch between left and right.
-  cv::Mat small(30, 50, CV_8UC3, cv::Scalar::all(9));
-  WriteImage(dir + "/small.png", small);
-  expect_error(Thirdeye("match --algo sad --left " + dir + "/left.png --right " + dir +
-                        "/small.png --max-disp 8 --out " + dir + "/d.pfm"),
-               "small.png");
-  EXPECT_FALSE(fs::exists(dir + "/d.pfm"));  // nothing written half-way
-  // Size mismatch between left, disparity and third.
-  WritePfm(dir + "/zero.pfm", cv::Mat(40, 80, CV_32F, cv::Scalar(0)));
-  expect_error(Thirdeye("evaluate --left " + dir + "/left.png --third " + dir +
-                        "/small.png --disparity " + dir + "/zero.pfm --third-offset 1"),
-               "small.png");
-  // Malformed YAML and unknown keys in a rig file name file and line.
-  std::ofstream(dir + "/bad.yaml") << "thirdeye_rig: 1\ncameras: [1, 2\n";
-  expect_error(Thirdeye("evaluate --left " + dir + "/left.png --third " + dir +
-                        "/right.png --disparity " + dir + "/zero.pfm --rig " + dir + "/bad.yaml"),
-               "bad.yaml:");
-  std::ofstream(dir + "/unknown.yaml")
-      << "thirdeye_rig: 1\ncameras:\n  left: {width: 80, height: 40, fx: 50, cx: 40, cy: 20, "
-         "focal: 3}\n";
-  expect_error(
-      Thirdeye("evaluate --left " + dir + "/left.png --third " + dir + "/right.png --disparity " +
-               dir + "/zero.pfm --rig " + dir + "/unknown.yaml"),
-      "cameras.left.focal");
 }
 
 }  // namespace

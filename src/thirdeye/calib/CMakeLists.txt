@@ -1,7 +1,19 @@
 thirdeye_add_library(calib
-  SOURCES board.cc calibrate.cc detect.cc observations.cc rectify.cc report.cc sources.cc uncertainty.cc
+  SOURCES board.cc calibrate.cc compare.cc detect.cc observations.cc rectify.cc report.cc sources.cc
+          uncertainty.cc
   DEPS thirdeye_core thirdeye_io Ceres::ceres ${OpenCV_LIBS})
 
 thirdeye_add_test(calib_test
   SOURCES calibrate_test.cc detect_test.cc real_data_test.cc
   DEPS thirdeye_calib)
+
+# Calibration of the renderer's captures (the renderer module is added after
+# this one and needs Embree, as in src/thirdeye/renderer/CMakeLists.txt).
+if("renderer" IN_LIST THIRDEYE_MODULES AND TARGET embree)
+  thirdeye_add_test(calib_render_test
+    SOURCES rendered_captures_test.cc
+    DEPS thirdeye_calib thirdeye_renderer)
+  if(TARGET calib_render_test)
+    target_compile_definitions(calib_render_test PRIVATE THIRDEYE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endif()
+endif()

@@ -103,6 +103,24 @@ bool SamePoints(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f
   return true;
 }
 
+// Two views of one board pose: the points both saw differ by less than
+// kSamePosePx RMS. Repeated captures of a still board differ by detection
+// noise only; they are kept (they average the noise) but count as one pose,
+// since Zhang's method needs distinct poses.
+constexpr double kSamePosePx = 1.0;
+
+bool SamePose(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
+  int common = 0;
+  double sum2 = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (!Valid(a[k]) || !Valid(b[k])) continue;
+    const cv::Point2f d = a[k] - b[k];
+    sum2 += d.dot(d);
+    ++common;
+  }
+  return common >= 4 && sum2 < kSamePosePx * kSamePosePx * common;
+}
+
 CameraInit InitialiseCamera(const CalibrationData& data, int c, const CalibrationOptions& opt,
                             std::vector<FrameResult>& frames, std::vector<std::string>& log) {
   const std::string& name = data.camera_names[c];
@@ -131,11 +149,19 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
   if (seen == 0) {
     throw InputError("camera '" + name + "': the board was not found in any of its images");
   }
-  if (static_cast<int>(used.size()) < opt.min_frames_per_camera) {
+  std::vector<int> distinct_poses;  // one frame per pose
+  for (int f : used) {
+    if (std::none_of(distinct_poses.begin(), distinct_poses.end(),
+                     [&](int g) { return SamePose(data.points[g][c], data.points[f][c]); })) {
+      distinct_poses.push_back(f);
+    }
+  }
+  if (static_cast<int>(distinct_poses.size()) < opt.min_frames_per_camera) {
     throw InputError(fmt::format(
-        "camera '{}': only {} distinct frame(s) with the board (of {} seen), calibration needs at "
+        "camera '{}': only {} distinct board pose(s) in its {} frame(s) with the board (views "
+        "whose points differ by less than {} px RMS count as one pose); calibration needs at "
         "least {} views of the board in different poses",
-        name, used.size(), seen, opt.min_frames_per_camera));
+        name, distinct_poses.size(), seen, kSamePosePx, opt.min_frames_per_camera));
   }
 
   std::vector<std::vector<cv::Point3f>> obj(used.size());

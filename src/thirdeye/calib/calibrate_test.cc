@@ -9,6 +9,7 @@
 
 #include "thirdeye/calib/detect.h"
 #include "thirdeye/calib/reprojection_cost.h"
+#include "thirdeye/calib/uncertainty.h"
 #include "thirdeye/core/error.h"
 
 namespace thirdeye::calib {
@@ -197,6 +198,27 @@ TEST(CalibrateRig, ReportedSigmaMatchesMonteCarloSpread) {
   }
 }
 
+// Cross-validation on data that fits the model: the two halves' transfers
+// differ by what their covariances predict (pooled over splits, since one
+// split is one draw of a few dominant error modes).
+TEST(CrossValidate, DifferenceMatchesPredictionOnSyntheticData) {
+  const SyntheticRig rig(24, 1, /*tangential=*/false, 12, 9);
+  CalibrationOptions options;
+  options.fix_tangential = true;
+  constexpr int kRuns = 8;
+  double sum_z2 = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    const CrossValidation cv = CrossValidate(rig.Observe(0.2, 300 + run), options, 0, 2);
+    ASSERT_GT(cv.grid_points, 40);
+    std::printf("split %d: rms difference %.4f px, predicted %.4f px, normalised %.3f\n", run,
+                cv.rms_difference_px, cv.rms_predicted_px, cv.normalized_rms);
+    sum_z2 += cv.normalized_rms * cv.normalized_rms;
+  }
+  const double ratio = std::sqrt(sum_z2 / kRuns);
+  std::printf("cross-validation difference in predicted sigmas, pooled RMS: %.3f\n", ratio);
+  EXPECT_NEAR(ratio, 1.0, 0.3);
+}
+
 TEST(BoardReprojectionCost, AnalyticJacobiansMatchNumeric) {
   for (int model = 0; model < 2; ++model) {
     std::unique_ptr<ceres::CostFunction> cost(
@@ -241,7 +263,59 @@ TEST(CalibrateRig, IdenticalFramesAreAClearError) {
     CalibrateRig(data, {});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("distinct frame"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("only 1 distinct board pose(s)"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(CalibrateRig, TwoFramesAreAClearError) {
+  const SyntheticRig rig(12);
+  try {
+    CalibrateRig(rig.Observe(0.2, 1).Subset({0, 1}), {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 frame(s) given"), std::string::npos) << e.what();
+  }
+}
+
+// A still board captured repeatedly by the rig: the views differ by
+// detection noise only, which must not pass for distinct poses.
+TEST(CalibrateRig, StillBoardIsAClearError) {
+  const SyntheticRig rig(12);
+  const CalibrationData first = rig.Observe(0.2, 1).Subset({0});
+  CalibrationData data = first;
+  for (int i = 1; i < 6; ++i) {
+    data.frame_keys.push_back("again" + std::to_string(i));
+    data.points.push_back(rig.Observe(0.2, 10 + i).points[0]);
+  }
+  ASSERT_TRUE(data.Sees(0, 0));
+  try {
+    CalibrateRig(data, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("camera 'cam0': only 1 distinct board pose(s) in its 6 frame(s)"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("different poses"), std::string::npos) << what;
+  }
+}
+
+TEST(CalibrateRig, CameraWithTwoFramesNamesIt) {
+  const SyntheticRig rig(12);
+  CalibrationData data = rig.Observe(0.2, 1);
+  int seen = 0;
+  for (int f = 0; f < data.NumFrames(); ++f) {
+    if (data.Sees(f, 2) && ++seen > 2) data.points[f][2].clear();
+  }
+  ASSERT_GE(seen, 2);
+  try {
+    CalibrateRig(data, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera 'cam2': only 2 distinct board pose(s)"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -183,11 +183,28 @@ std::map<std::string, std::vector<cv::Point2f>> ReadOpenCVPointsFile(const std::
   if (!fs.isOpened()) throw InputError("cannot open OpenCV FileStorage file", At(path));
   std::map<std::string, std::vector<cv::Point2f>> frames;
   const cv::FileNode root = fs.root();
+  if (!root.isMap())
+    throw InputError("the top level must be a mapping of frame_<n> nodes", At(path));
   for (const std::string& key : root.keys()) {
     if (key.rfind("frame_", 0) != 0) continue;
+    const cv::FileNode node = root[key];
+    // OpenCV trusts a matrix's rows and cols and allocates them before reading
+    // `data`: check they agree with the data first (a corrupt header could ask
+    // for gigabytes).
+    if (node.isMap()) {
+      const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+      if (!rows.isInt() || !cols.isInt() || !data.isSeq() || static_cast<int>(rows) < 0 ||
+          static_cast<int>(cols) < 0 ||
+          static_cast<int64_t>(static_cast<int>(rows)) * static_cast<int>(cols) >
+              static_cast<int64_t>(data.size()))
+        throw InputError("not a matrix of 2N numbers (rows, cols and data disagree)",
+                         At(path, 0, key));
+    } else if (!node.isSeq()) {
+      throw InputError("not a matrix or list of 2N numbers", At(path, 0, key));
+    }
     cv::Mat m;
     try {
-      root[key] >> m;
+      node >> m;
     } catch (const cv::Exception& e) {
       throw InputError(std::string("not a matrix: ") + e.what(), At(path, 0, key));
     }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "thirdeye/calib/sources.h"
@@ -126,6 +127,33 @@ TEST(PointFiles, ReadsCornersVnlWithMissingPointsAndBoards) {
 TEST(Sources, PointsNeedAnImageSize) {
   CameraSource s{"cam", "", "points.json", "", {}};
   EXPECT_NE(s.Check().find("image size"), std::string::npos);
+}
+
+// The left camera sees the board, the right one never does: the error names
+// the right camera, the board looked for and its files with the reasons.
+TEST(Sources, BoardFoundInNoImageNamesTheCameraAndItsFiles) {
+  const std::string dir = testing::TempDir("calib_board_not_found");
+  const cv::Mat board = DrawBoard(9, 6, true);
+  for (int i = 0; i < 3; ++i) {
+    const std::string key = std::to_string(i);
+    cv::imwrite(dir + "/left" + key + ".png", board);
+    cv::imwrite(dir + "/right" + key + ".png", cv::Mat(120, 160, CV_8UC1, cv::Scalar(90 + i)));
+  }
+  try {
+    LoadObservations(
+        {{"left", dir + "/left*.png", "", "", {}}, {"right", dir + "/right*.png", "", "", {}}},
+        BoardSpec{}, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("camera 'right'"), std::string::npos) << what;
+    EXPECT_NE(what.find("9x6 chessboard"), std::string::npos) << what;
+    EXPECT_NE(what.find("3 image(s)"), std::string::npos) << what;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NE(what.find(dir + "/right" + std::to_string(i) + ".png"), std::string::npos) << what;
+    }
+    EXPECT_EQ(what.find("left0.png"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

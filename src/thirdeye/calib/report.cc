@@ -135,6 +135,11 @@ std::string CalibrationReport(const CalibrationData& data, const CalibrationResu
                     "{:.4f} px; predicted (sqrt(sa^2 + sb^2)) mean {:.4f} px",
                     cv.frames_a, cv.frames_b, extras.third_from, extras.third_to, cv.depth_m,
                     cv.mean_difference_px, cv.max_difference_px, cv.mean_predicted_px));
+    line(fmt::format(
+        "  RMS over the grid: difference {:.4f} px, predicted {:.4f} px; difference in predicted "
+        "sigmas (RMS) {:.2f} (1 expected; one split scatters from about 0.3 to 2, a value well "
+        "above 1 over several splits means error the noise model misses)",
+        cv.rms_difference_px, cv.rms_predicted_px, cv.normalized_rms));
   }
   if (!res.log.empty()) {
     line("\n## Log");

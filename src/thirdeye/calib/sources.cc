@@ -1,8 +1,33 @@
 #include "thirdeye/calib/sources.h"
 
+#include <algorithm>
+#include <sstream>
+
 #include "thirdeye/core/error.h"
 
 namespace thirdeye::calib {
+namespace {
+
+// Names the camera, the board looked for and the images (with why each
+// failed), so that a wrong --board or glob is obvious.
+std::string BoardNotFoundMessage(const CameraSource& source, const BoardSpec& board,
+                                 const std::vector<ImageDetection>& detections) {
+  constexpr size_t kListed = 6;
+  std::ostringstream msg;
+  msg << "camera '" << source.name << "': the board (" << board.cols << "x" << board.rows << " "
+      << PatternKindName(board.kind) << ") was not found in any of its " << detections.size()
+      << " image(s) of '" << source.images_glob << "': ";
+  for (size_t i = 0; i < std::min(kListed, detections.size()); ++i) {
+    const Detection& d = detections[i].detection;
+    msg << (i ? "; " : "") << detections[i].path << " ("
+        << (d.reason.empty() ? "not found" : d.reason) << ")";
+  }
+  if (detections.size() > kListed) msg << "; and " << detections.size() - kListed << " more";
+  msg << ". Check --board (COLSxROWS of inner corners for a chessboard) and --pattern";
+  return msg.str();
+}
+
+}  // namespace
 
 std::string CameraSource::Check() const {
   if (name.empty()) return "a camera needs a name";
@@ -29,6 +54,10 @@ LoadedObservations LoadObservations(const std::vector<CameraSource>& sources,
         if (d.image_size.area() > 0) size = d.image_size;
       }
       if (size.area() == 0) throw InputError("camera '" + s.name + "': no image could be read");
+      if (std::none_of(dets.begin(), dets.end(),
+                       [](const ImageDetection& d) { return d.detection.found; })) {
+        throw InputError(BoardNotFoundMessage(s, board, dets));
+      }
       const int c = out.data.AddCamera(s.name, size);
       for (const ImageDetection& d : dets) {
         if (d.detection.found) out.data.Add(c, d.frame_key, d.detection.points);

@@ -129,19 +129,26 @@ CrossValidation CrossValidate(const CalibrationData& data, const CalibrationOpti
                               int from, int to, double depth_m, int grid) {
   std::vector<int> even, odd;
   for (int f = 0; f < data.NumFrames(); ++f) (f % 2 == 0 ? even : odd).push_back(f);
+  return CrossValidateHalves(data, options, even, odd, from, to, depth_m, grid);
+}
+
+CrossValidation CrossValidateHalves(const CalibrationData& data, const CalibrationOptions& options,
+                                    const std::vector<int>& frames_a,
+                                    const std::vector<int>& frames_b, int from, int to,
+                                    double depth_m, int grid) {
   CalibrationOptions opt = options;
   opt.compute_covariance = true;
-  const CalibrationResult a = CalibrateRig(data.Subset(even), opt);
-  const CalibrationResult b = CalibrateRig(data.Subset(odd), opt);
+  const CalibrationResult a = CalibrateRig(data.Subset(frames_a), opt);
+  const CalibrationResult b = CalibrateRig(data.Subset(frames_b), opt);
   if (!a.covariance_ok || !b.covariance_ok) {
     throw InputError("cross-validation: a half-calibration has no covariance (" +
                      a.covariance_message + b.covariance_message + ")");
   }
   CrossValidation cv;
   cv.depth_m = depth_m > 0 ? depth_m : 0.5 * (a.working_distance_m + b.working_distance_m);
-  cv.frames_a = static_cast<int>(even.size());
-  cv.frames_b = static_cast<int>(odd.size());
-  double sum_diff = 0, sum_pred = 0;
+  cv.frames_a = static_cast<int>(frames_a.size());
+  cv.frames_b = static_cast<int>(frames_b.size());
+  double sum_diff = 0, sum_pred = 0, sum_diff2 = 0, sum_pred2 = 0, sum_z2 = 0;
   for (const Eigen::Vector2d& pixel : Grid(a.cameras[from].camera, grid)) {
     const auto pa = TransferPixel(a.cameras[from], a.cameras[to], pixel, cv.depth_m);
     const auto pb = TransferPixel(b.cameras[from], b.cameras[to], pixel, cv.depth_m);
@@ -152,12 +159,18 @@ CrossValidation CrossValidate(const CalibrationData& data, const CalibrationOpti
     if (!std::isfinite(sa) || !std::isfinite(sb)) continue;
     sum_diff += diff;
     sum_pred += std::hypot(sa, sb);
+    sum_diff2 += diff * diff;
+    sum_pred2 += sa * sa + sb * sb;
+    sum_z2 += diff * diff / (sa * sa + sb * sb);
     cv.max_difference_px = std::max(cv.max_difference_px, diff);
     ++cv.grid_points;
   }
   if (cv.grid_points > 0) {
     cv.mean_difference_px = sum_diff / cv.grid_points;
     cv.mean_predicted_px = sum_pred / cv.grid_points;
+    cv.rms_difference_px = std::sqrt(sum_diff2 / cv.grid_points);
+    cv.rms_predicted_px = std::sqrt(sum_pred2 / cv.grid_points);
+    cv.normalized_rms = std::sqrt(sum_z2 / cv.grid_points);
   }
   return cv;
 }

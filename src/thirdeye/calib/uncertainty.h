@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <vector>
 
 #include "thirdeye/calib/calibrate.h"
 
@@ -38,13 +39,30 @@ struct CrossValidation {
   int frames_a = 0, frames_b = 0;
   int grid_points = 0;
   double mean_difference_px = 0, max_difference_px = 0;  // |transfer_a - transfer_b|
-  // Mean of sqrt(sigma_a^2 + sigma_b^2): what the difference should be about.
+  // Mean of sqrt(sigma_a^2 + sigma_b^2), sigma = sqrt(trace) of a transfer's
+  // 2x2 covariance. It overstates the expected mean difference (for a 2D
+  // Gaussian E|d| is 0.80 to 0.89 sqrt(trace)); compare the RMS values.
   double mean_predicted_px = 0;
+  // sqrt(mean |d|^2) and sqrt(mean(sigma_a^2 + sigma_b^2)) over the grid: equal
+  // in expectation when the halves are independent and the covariance is
+  // right. One split is one draw of a few dominant modes, so their ratio
+  // scatters by tens of per cent between splits.
+  double rms_difference_px = 0, rms_predicted_px = 0;
+  // sqrt(mean over the grid of |d|^2 / (sigma_a^2 + sigma_b^2)): 1 in
+  // expectation, and not dominated by the few grid points near the image
+  // border whose predicted sigma is large. Pool it over splits.
+  double normalized_rms = 0;
 };
 
 // Calibrates the even and the odd frames separately and compares where they
 // put `from`'s points (at depth_m, or the working distance when 0) in `to`.
 CrossValidation CrossValidate(const CalibrationData& data, const CalibrationOptions& options,
                               int from, int to, double depth_m = 0, int grid = 9);
+
+// The same with the two halves given as frame indices (disjoint).
+CrossValidation CrossValidateHalves(const CalibrationData& data, const CalibrationOptions& options,
+                                    const std::vector<int>& frames_a,
+                                    const std::vector<int>& frames_b, int from, int to,
+                                    double depth_m = 0, int grid = 9);
 
 }  // namespace thirdeye::calib

@@ -17,6 +17,9 @@ std::optional<std::string> DataPath(const std::string& relative);
 // A fresh empty temporary directory for one test.
 std::string TempDir(const std::string& name);
 
+// The whole content of a file ("" when it cannot be read).
+std::string ReadFileText(const std::string& path);
+
 }  // namespace thirdeye::testing
 
 // Skips the current test with a clear message when a data file is missing.

@@ -179,10 +179,15 @@ Rendering RenderIntoThird(const cv::Mat& disparity, const TripletGeometry& g, do
     if (std::max({da, db, dc}) - std::min({da, db, dc}) >= gap) return;
     const double area = (B.x - A.x) * (C.y - A.y) - (C.x - A.x) * (B.y - A.y);
     if (std::abs(area) < 1e-12) return;
-    const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({A.x, B.x, C.x}))));
-    const int x1 = std::min(w3 - 1, static_cast<int>(std::floor(std::max({A.x, B.x, C.x}))));
-    const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({A.y, B.y, C.y}))));
-    const int y1 = std::min(h3 - 1, static_cast<int>(std::floor(std::max({A.y, B.y, C.y}))));
+    // Clamped in floating point first: a wild disparity may put a vertex far
+    // outside any int (converting that would be undefined).
+    auto clamp_to = [](double v, int hi) {
+      return static_cast<int>(std::clamp(v, -1.0, hi + 1.0));
+    };
+    const int x0 = std::max(0, clamp_to(std::ceil(std::min({A.x, B.x, C.x})), w3));
+    const int x1 = std::min(w3 - 1, clamp_to(std::floor(std::max({A.x, B.x, C.x})), w3));
+    const int y0 = std::max(0, clamp_to(std::ceil(std::min({A.y, B.y, C.y})), h3));
+    const int y1 = std::min(h3 - 1, clamp_to(std::floor(std::max({A.y, B.y, C.y})), h3));
     double col[3];
     for (int qy = y0; qy <= y1; ++qy)
       for (int qx = x0; qx <= x1; ++qx) {

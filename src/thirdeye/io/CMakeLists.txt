@@ -1,5 +1,5 @@
 thirdeye_add_library(io
-  SOURCES image_io.cc middlebury.cc rig_io.cc synthetic.cc triplet.cc yaml_config.cc
+  SOURCES image_io.cc middlebury.cc rig_io.cc synthetic.cc triplet.cc visualize.cc yaml_config.cc
   DEPS thirdeye_core yaml-cpp OpenImageIO::OpenImageIO)
 
 thirdeye_add_test(io_test

@@ -52,6 +52,8 @@ void CheckWritableDir(const std::string& path) {
 
 }  // namespace
 
+void CheckOutputPath(const std::string& path) { CheckWritableDir(path); }
+
 void WriteFileAtomically(const std::string& path, const std::string& bytes) {
   CheckWritableDir(path);
   const std::string tmp = TempNameFor(path);
@@ -98,7 +100,17 @@ cv::Mat ReadImage(const std::string& path) {
   if (channels > 4)
     throw InputError("images with more than 4 channels are not supported", At(path));
   cv::Mat image(spec.height, spec.width, CV_MAKETYPE(depth, channels));
-  if (!in->read_image(0, 0, 0, channels, type, image.data)) {
+  // Scanline files are read row by row: OpenImageIO 2.4's whole-image read
+  // allocates a 64 MB conversion buffer whatever the image size (slow for
+  // small images, and ~300 ms per read under AddressSanitizer).
+  bool ok = true;
+  if (spec.tile_width == 0) {
+    for (int y = 0; ok && y < spec.height; ++y)
+      ok = in->read_scanline(spec.y + y, spec.z, type, image.ptr(y));
+  } else {
+    ok = in->read_image(0, 0, 0, channels, type, image.data);
+  }
+  if (!ok) {
     const std::string err = in->geterror();
     throw InputError("cannot decode image (truncated or corrupt?): " + err, At(path));
   }
@@ -161,8 +173,18 @@ cv::Mat ReadPfm(const std::string& path) {
   if (scale == 0 || !std::isfinite(scale)) throw InputError("PFM scale must be non-zero", At(path));
   in.get();  // the single whitespace byte after the scale
   const bool little = scale < 0;
-  cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_MAKETYPE(CV_32F, channels));
   const size_t row_bytes = static_cast<size_t>(width) * channels * sizeof(float);
+  // Check the size before allocating: a header may claim gigabytes of pixels.
+  std::error_code ec;
+  const std::streamoff header_bytes = in.tellg();
+  const uintmax_t file_bytes = fs::file_size(path, ec);
+  if (!ec && header_bytes >= 0 &&
+      file_bytes - static_cast<uintmax_t>(header_bytes) < row_bytes * static_cast<size_t>(height))
+    throw InputError("PFM file is truncated (the header says " + std::to_string(width) + "x" +
+                         std::to_string(height) + " pixels, the file is " +
+                         std::to_string(file_bytes) + " bytes)",
+                     At(path));
+  cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_MAKETYPE(CV_32F, channels));
   std::vector<char> row(row_bytes);
   for (int y = static_cast<int>(height) - 1; y >= 0; --y) {
     if (!in.read(row.data(), static_cast<std::streamsize>(row_bytes)))

@@ -30,6 +30,10 @@ cv::Mat ReadDisparity(const std::string& path, double scale = 1.0);
 // so Middlebury's grey (128) class marks read as unset.
 cv::Mat ReadMask(const std::string& path);
 
+// Throws InputError naming `path` when its directory does not exist (or is
+// not a directory): for commands that check every output before working.
+void CheckOutputPath(const std::string& path);
+
 // Writes bytes to `path` atomically (temporary file in the same directory, then rename).
 void WriteFileAtomically(const std::string& path, const std::string& bytes);
 

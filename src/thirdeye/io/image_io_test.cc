@@ -69,6 +69,43 @@ TEST(Pfm, TruncatedFileIsAClearError) {
   }
 }
 
+// Hardening (issue 10): a 20-byte file whose header claims 65536x65536
+// colour pixels is rejected from its size, before 48 GB are allocated.
+TEST(Pfm, HeaderClaimingMorePixelsThanTheFileHoldsIsRejectedBeforeAllocating) {
+  const std::string dir = testing::TempDir("pfmhuge");
+  std::ofstream(dir + "/huge.pfm", std::ios::binary) << "PF\n65536 65536\n-1\n\x01\x02\x03";
+  try {
+    ReadPfm(dir + "/huge.pfm");
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("65536x65536"), std::string::npos) << e.what();
+  }
+}
+
+// Hardening (issue 10): images are read row by row, which must give the
+// same pixels as the whole-image path for grey, colour, 16-bit and truncated files.
+TEST(ImageIo, RowByRowReadingMatchesWhatWasWritten) {
+  const std::string dir = testing::TempDir("rowread");
+  for (int type : {CV_8UC1, CV_8UC3, CV_16UC1, CV_16UC3}) {
+    cv::Mat im(37, 53, type);
+    cv::randu(im, 0, CV_MAT_DEPTH(type) == CV_16U ? 65535 : 255);
+    WriteImage(dir + "/r.png", im);
+    const cv::Mat back = ReadImage(dir + "/r.png");
+    ASSERT_EQ(back.type(), type);
+    EXPECT_EQ(cv::norm(back, im, cv::NORM_INF), 0) << type;
+  }
+  // A PNG cut in half fails with the file named, rather than giving half an image.
+  const auto full = fs::file_size(dir + "/r.png");
+  fs::resize_file(dir + "/r.png", full / 2);
+  try {
+    ReadImage(dir + "/r.png");
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("r.png"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ImageIo, PngRoundTrip8And16Bit) {
   const std::string dir = testing::TempDir("png");
   cv::Mat rgb(9, 11, CV_8UC3), grey16(9, 11, CV_16UC1);

@@ -130,8 +130,19 @@ std::unique_ptr<TripletSource> OpenMiddleburyV2(const std::string& dir) {
     f.gt.nonocc_left = mask("nonocc.png");
     f.gt.all_left = mask("all.png");
     f.gt.disc_left = mask("disc.png");
-    // Middlebury's convention: disparities up to 255 / scale.
-    f.max_disparity = static_cast<int>(std::floor(255.0 / scale));
+    // The evaluation's published search ranges (tsukuba 16, venus 20, teddy and
+    // cones 60 levels); other scenes: the encoding's limit, 255 / scale.
+    fs::path name = d.lexically_normal();
+    if (name.filename().empty()) name = name.parent_path();  // "dir/venus/"
+    const std::string scene = name.filename().string();
+    if (scene == "tsukuba")
+      f.max_disparity = 15;
+    else if (scene == "venus")
+      f.max_disparity = 19;
+    else if (scene == "teddy" || scene == "cones")
+      f.max_disparity = 59;
+    else
+      f.max_disparity = static_cast<int>(std::floor(255.0 / scale));
     return f;
   });
 }

@@ -42,7 +42,8 @@ TEST(Middlebury, V2SetReadsMasksAndScale) {
     EXPECT_FALSE(f.HasThird());
     EXPECT_FALSE(f.gt.nonocc_left.empty()) << scene;
     EXPECT_FALSE(f.gt.disc_left.empty()) << scene;
-    EXPECT_LE(MaxFinite(f.gt.disparity_left), f.max_disparity) << scene;
+    // The published ranges are integer levels; subpixel ground truth reaches just past.
+    EXPECT_LT(MaxFinite(f.gt.disparity_left), f.max_disparity + 1) << scene;
     // Non-occluded pixels are a subset of "all".
     EXPECT_EQ(cv::countNonZero(f.gt.nonocc_left & ~f.gt.all_left), 0) << scene;
     EXPECT_GT(cv::countNonZero(f.gt.all_left), cv::countNonZero(f.gt.nonocc_left)) << scene;

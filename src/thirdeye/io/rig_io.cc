@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <iomanip>
 #include <sstream>
 
@@ -10,10 +12,23 @@
 
 namespace thirdeye {
 
+namespace {
+
+// An image dimension; checked before narrowing to int, which would turn
+// 2^32 + 80 into a plausible 80.
+int GetImageSize(const ConfigMap& m, const std::string& key) {
+  constexpr int64_t kMaxSize = 1 << 20;
+  const int64_t v = m.GetInt(key);
+  if (v > kMaxSize) m.Fail(key, "image size " + std::to_string(v) + " is implausibly large");
+  return static_cast<int>(std::max<int64_t>(v, -1));
+}
+
+}  // namespace
+
 Camera ParseCamera(const ConfigMap& m, bool allow_distortion) {
   Camera c;
-  c.width = static_cast<int>(m.GetInt("width"));
-  c.height = static_cast<int>(m.GetInt("height"));
+  c.width = GetImageSize(m, "width");
+  c.height = GetImageSize(m, "height");
   c.fx = m.GetDouble("fx");
   c.fy = m.GetDouble("fy", c.fx);
   c.cx = m.GetDouble("cx");

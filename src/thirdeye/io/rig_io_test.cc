@@ -81,5 +81,35 @@ TEST(RigIo, BadRigsAreErrorsNamingLineAndKey) {
   EXPECT_NE(err.find("version"), std::string::npos) << err;
 }
 
+// Hardening (issue 10): a size that only fits in 64 bits must not be
+// narrowed to a plausible int (2^32 + 80 would read as 80).
+TEST(RigIo, ImageSizeBeyondIntIsAnErrorNotTruncated) {
+  const std::string text =
+      "thirdeye_rig: 1\ncameras:\n  left: {width: 4294967376, height: 40, fx: 50, cx: 40, cy: "
+      "20}\n";
+  try {
+    ParseRig(ConfigMap::LoadString(text, "rig.yaml"));
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cameras.left.width"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("4294967376"), std::string::npos) << e.what();
+  }
+}
+
+// Hardening (issue 10): YAML allows lists and mappings as keys; they used to
+// escape as yaml-cpp's bad-conversion exception, naming no file or line.
+TEST(RigIo, NonScalarKeysAreInputErrorsNamingFileAndLine) {
+  const std::string text = "thirdeye_rig: 1\ncameras:\n  [left, right]: {width: 8}\n";
+  try {
+    ParseRig(ConfigMap::LoadString(text, "rig.yaml"));
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("rig.yaml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plain names"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ConfigMap::LoadString("{a: 1, {b: 2}: 3}\n", "c.yaml").RejectUnknownKeys({"a"}),
+               InputError);
+}
+
 }  // namespace
 }  // namespace thirdeye

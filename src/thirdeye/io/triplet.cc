@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -41,7 +42,8 @@ void TripletFrame::Validate() const {
   if (max_disparity < min_disparity)
     fail("disparity range [" + std::to_string(min_disparity) + ", " +
          std::to_string(max_disparity) + "] is empty");
-  if (max_disparity - min_disparity >= left.cols)
+  // In 64 bits: the difference of two ints may not fit in one.
+  if (static_cast<int64_t>(max_disparity) - min_disparity >= left.cols)
     fail("disparity range [" + std::to_string(min_disparity) + ", " +
          std::to_string(max_disparity) + "] is wider than the image (" + std::to_string(left.cols) +
          " px)");
@@ -64,6 +66,68 @@ std::string FrameDirName(int index) {
   std::ostringstream s;
   s << std::setw(6) << std::setfill('0') << index;
   return s.str();
+}
+
+// One frame directory (left/right/third.png, gt/, frame.yaml) of a triplet directory.
+TripletFrame LoadFrameDirectory(const fs::path& fdir, const std::string& id,
+                                const TripletGeometry& geometry) {
+  if (!fs::is_directory(fdir))
+    throw InputError("frame directory not found", {fdir.string(), 0, "", id});
+  TripletFrame f;
+  f.id = id;
+  f.geometry = geometry;
+  f.left = ReadImage((fdir / "left.png").string());
+  f.right = ReadImage((fdir / "right.png").string());
+  if (fs::exists(fdir / "third.png")) f.third = ReadImage((fdir / "third.png").string());
+  const fs::path gt = fdir / "gt";
+  auto opt = [&](const char* file, auto reader) {
+    const fs::path p = gt / file;
+    return fs::exists(p) ? reader(p.string()) : cv::Mat();
+  };
+  auto disparity = [](const std::string& p) { return ReadPfm(p); };
+  auto mask = [](const std::string& p) { return ReadMask(p); };
+  auto image = [](const std::string& p) { return ReadImage(p); };
+  f.gt.disparity_left = opt("disparity_left.pfm", disparity);
+  f.gt.disparity_right = opt("disparity_right.pfm", disparity);
+  f.gt.depth_left = opt("depth_left.exr", image);
+  f.gt.nonocc_left = opt("nonocc_left.png", mask);
+  f.gt.all_left = opt("all_left.png", mask);
+  f.gt.disc_left = opt("disc_left.png", mask);
+  f.gt.textureless_left = opt("textureless_left.png", mask);
+  f.gt.visible_third = opt("visible_third.png", mask);
+  // Default search range: a quarter of the width, or the ground truth's maximum.
+  f.max_disparity = std::max(16, f.left.cols / 4);
+  if (f.gt.HasDisparity()) {
+    double mx = 0;
+    cv::Mat finite = f.gt.disparity_left == f.gt.disparity_left;  // NaN != NaN
+    cv::minMaxLoc(f.gt.disparity_left, nullptr, &mx, nullptr, nullptr, finite);
+    // Checked before the conversion to int, which would be undefined.
+    if (std::abs(mx) > f.left.cols)
+      throw InputError("ground-truth disparity " + std::to_string(mx) +
+                           " exceeds the image width (" + std::to_string(f.left.cols) + " px)",
+                       {(gt / "disparity_left.pfm").string(), 0, "", f.id});
+    f.max_disparity = static_cast<int>(std::ceil(mx)) + 2;
+  }
+  const fs::path meta = fdir / "frame.yaml";
+  if (fs::exists(meta)) {
+    ConfigMap m = ConfigMap::LoadFile(meta.string());
+    if (m.Has("disparity_range")) {
+      const auto r = m.GetDoubles("disparity_range", 2);
+      // Checked before the conversion to int, which would be undefined.
+      if (std::abs(r[0]) > f.left.cols || std::abs(r[1]) > f.left.cols)
+        m.Fail("disparity_range", "disparity range [" + std::to_string(r[0]) + ", " +
+                                      std::to_string(r[1]) + "] exceeds the image width (" +
+                                      std::to_string(f.left.cols) + " px)");
+      f.min_disparity = static_cast<int>(std::floor(r[0]));
+      f.max_disparity = static_cast<int>(std::ceil(r[1]));
+    }
+    std::ifstream in(meta);
+    std::stringstream buf;
+    buf << in.rdbuf();
+    f.metadata_yaml = buf.str();
+  }
+  f.Validate();
+  return f;
 }
 
 class TripletDirectory final : public TripletSource {
@@ -89,52 +153,7 @@ class TripletDirectory final : public TripletSource {
   std::string FrameId(size_t i) const override { return ids_.at(i); }
 
   TripletFrame LoadFrame(size_t i) const override {
-    const fs::path fdir = fs::path(dir_) / "frames" / ids_.at(i);
-    TripletFrame f;
-    f.id = ids_[i];
-    f.geometry = *rig_.triplet;
-    f.left = ReadImage((fdir / "left.png").string());
-    f.right = ReadImage((fdir / "right.png").string());
-    if (fs::exists(fdir / "third.png")) f.third = ReadImage((fdir / "third.png").string());
-    const fs::path gt = fdir / "gt";
-    auto opt = [&](const char* file, auto reader) {
-      const fs::path p = gt / file;
-      return fs::exists(p) ? reader(p.string()) : cv::Mat();
-    };
-    auto disparity = [](const std::string& p) { return ReadPfm(p); };
-    auto mask = [](const std::string& p) { return ReadMask(p); };
-    auto image = [](const std::string& p) { return ReadImage(p); };
-    f.gt.disparity_left = opt("disparity_left.pfm", disparity);
-    f.gt.disparity_right = opt("disparity_right.pfm", disparity);
-    f.gt.depth_left = opt("depth_left.exr", image);
-    f.gt.nonocc_left = opt("nonocc_left.png", mask);
-    f.gt.all_left = opt("all_left.png", mask);
-    f.gt.disc_left = opt("disc_left.png", mask);
-    f.gt.textureless_left = opt("textureless_left.png", mask);
-    f.gt.visible_third = opt("visible_third.png", mask);
-    // Default search range: a quarter of the width, or the ground truth's maximum.
-    f.max_disparity = std::max(16, f.left.cols / 4);
-    if (f.gt.HasDisparity()) {
-      double mx = 0;
-      cv::Mat finite = f.gt.disparity_left == f.gt.disparity_left;  // NaN != NaN
-      cv::minMaxLoc(f.gt.disparity_left, nullptr, &mx, nullptr, nullptr, finite);
-      f.max_disparity = static_cast<int>(std::ceil(mx)) + 2;
-    }
-    const fs::path meta = fdir / "frame.yaml";
-    if (fs::exists(meta)) {
-      ConfigMap m = ConfigMap::LoadFile(meta.string());
-      if (m.Has("disparity_range")) {
-        const auto r = m.GetDoubles("disparity_range", 2);
-        f.min_disparity = static_cast<int>(std::floor(r[0]));
-        f.max_disparity = static_cast<int>(std::ceil(r[1]));
-      }
-      std::ifstream in(meta);
-      std::stringstream buf;
-      buf << in.rdbuf();
-      f.metadata_yaml = buf.str();
-    }
-    f.Validate();
-    return f;
+    return LoadFrameDirectory(fs::path(dir_) / "frames" / ids_.at(i), ids_[i], *rig_.triplet);
   }
 
  private:
@@ -147,6 +166,15 @@ class TripletDirectory final : public TripletSource {
 
 std::unique_ptr<TripletSource> OpenTripletDirectory(const std::string& dir) {
   return std::make_unique<TripletDirectory>(dir);
+}
+
+TripletFrame LoadTripletFrame(const std::string& dir, const std::string& frame_id) {
+  const std::string rig_path = (fs::path(dir) / "rig.yaml").string();
+  const Rig rig = ReadRig(rig_path);
+  if (!rig.triplet)
+    throw InputError("rig has no 'triplet' section (rectify it first: thirdeye rectify)",
+                     {rig_path, 0, "triplet", frame_id});
+  return LoadFrameDirectory(fs::path(dir) / "frames" / frame_id, frame_id, *rig.triplet);
 }
 
 void WriteTripletFrame(const std::string& dir, int index, const TripletFrame& f) {

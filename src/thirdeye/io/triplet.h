@@ -62,6 +62,10 @@ class TripletSource {
 //                          textureless_left.png, visible_third.png}   (optional)
 std::unique_ptr<TripletSource> OpenTripletDirectory(const std::string& dir);
 
+// One frame of a triplet directory by its id ("000004"), without listing the
+// others (a shard of an experiment holds only some frames).
+TripletFrame LoadTripletFrame(const std::string& dir, const std::string& frame_id);
+
 // Writes one frame (images, ground truth, frame.yaml) into DIR/frames/NNNNNN/.
 // The rig is written separately with WriteRig(DIR/rig.yaml).
 void WriteTripletFrame(const std::string& dir, int index, const TripletFrame& frame);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "thirdeye/core/image.h"
 #include "thirdeye/core/testing.h"
@@ -82,6 +83,54 @@ TEST(TripletDirectory, MissingPiecesAreClearErrors) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("rig.yaml"), std::string::npos) << e.what();
+  }
+}
+
+// Hardening (issue 10): a disparity range from frame.yaml or the ground
+// truth is checked against the image before it is converted to int (a value
+// like 1e300 made the conversion undefined).
+TEST(TripletDirectory, OutlandishDisparityRangesAreErrorsNamingTheKey) {
+  const std::string dir = testing::TempDir("triplet_range");
+  TripletFrame f = SmallFrame();
+  WriteRig(dir + "/rig.yaml", [&] {
+    Rig rig;
+    rig.cameras.push_back({"left", f.geometry.left, Rigid3d(), std::nullopt, {}});
+    rig.triplet = f.geometry;
+    return rig;
+  }());
+  f.metadata_yaml = "disparity_range: [0, 1e300]\n";
+  WriteTripletFrame(dir, 0, f);
+  auto src = OpenTripletDirectory(dir);
+  try {
+    src->LoadFrame(0);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("disparity_range"), std::string::npos) << e.what();
+  }
+  // Ground truth far beyond the image width (no range in frame.yaml).
+  f.metadata_yaml = "";
+  f.max_disparity = 8;
+  f.gt.disparity_left.setTo(1e30f);
+  WriteTripletFrame(dir, 0, f);
+  fs::remove(dir + "/frames/000000/frame.yaml");
+  try {
+    OpenTripletDirectory(dir)->LoadFrame(0);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("disparity_left.pfm"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TripletFrame, ExtremeRangesDoNotOverflowTheWidthCheck) {
+  TripletFrame f = SmallFrame();
+  f.min_disparity = std::numeric_limits<int>::min();
+  f.max_disparity = std::numeric_limits<int>::max();
+  try {
+    f.Validate();
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("wider than the image"), std::string::npos) << e.what();
   }
 }
 

@@ -24,6 +24,15 @@ YAML::Node ParseYaml(const std::string& text, const std::string& name) {
   }
 }
 
+// A mapping key as text; keys that are lists or mappings (legal YAML, e.g.
+// "[a, b]: 1") are not names of anything thirdeye reads.
+std::string KeyText(const YAML::Node& key, const std::string& file, const std::string& prefix) {
+  if (!key.IsScalar())
+    throw InputError("keys must be plain names, not lists or mappings",
+                     InputLocation{file, LineOf(key), prefix, ""});
+  return key.Scalar();
+}
+
 }  // namespace
 
 std::string YamlScalarText(const YAML::Node& node) { return node.IsScalar() ? node.Scalar() : ""; }
@@ -183,7 +192,7 @@ std::vector<ConfigMap> ConfigMap::GetMapList(const std::string& key) const {
 
 std::vector<std::string> ConfigMap::Keys() const {
   std::vector<std::string> keys;
-  for (const auto& kv : node_) keys.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) keys.push_back(KeyText(kv.first, file_, prefix_));
   return keys;
 }
 
@@ -191,13 +200,88 @@ void ConfigMap::RejectUnknownKeys(const std::vector<std::string>& also_accepted)
   std::set<std::string> accepted = used_;
   accepted.insert(also_accepted.begin(), also_accepted.end());
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyText(kv.first, file_, prefix_);
     if (accepted.count(key)) continue;
     std::string list;
     for (const auto& a : accepted) list += (list.empty() ? "" : ", ") + a;
     throw InputError("unknown key (accepted here: " + list + ")",
                      InputLocation{file_, LineOf(kv.first), FullKey(key), ""});
   }
+}
+
+namespace {
+
+// A numeric component of an override key that indexes into a list.
+size_t ParseListIndex(const std::string& part, const std::string& key) {
+  if (part.empty() || part.size() > 9 || part.find_first_not_of("0123456789") != std::string::npos)
+    throw InputError("'" + part + "' indexes a list and must be a number", {"--set", 0, key, ""});
+  return static_cast<size_t>(std::stoul(part));
+}
+
+}  // namespace
+
+void ApplyOverride(YAML::Node root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("override '" + assignment + "' is not key=value", {"--set", 0, "", ""});
+  const std::string key = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw InputError("override value is not valid YAML: " + std::string(e.what()),
+                     {"--set", 0, key, ""});
+  }
+  std::vector<std::string> parts;
+  size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  // yaml-cpp nodes are handles: walk with copies of the handles, creating maps on the way.
+  std::vector<YAML::Node> chain{root};
+  // yaml-cpp throws its own exception for a subscript of a scalar ("seed.x"
+  // when seed is a number); say which component is not a section instead.
+  auto require_section = [&](const YAML::Node& node, size_t depth) {
+    if (!node.IsScalar()) return;
+    std::string prefix;
+    for (size_t j = 0; j < depth; ++j) prefix += (j ? "." : "") + parts[j];
+    throw InputError("'" + prefix + "' is a value, not a section with keys", {"--set", 0, key, ""});
+  };
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    const std::string& p = parts[i];
+    if (p.empty()) throw InputError("empty component in override key", {"--set", 0, key, ""});
+    require_section(cur, i);
+    if (cur.IsSequence()) {
+      const size_t idx = ParseListIndex(p, key);
+      if (idx >= cur.size()) throw InputError("list index out of range", {"--set", 0, key, ""});
+      chain.push_back(cur[idx]);
+    } else {
+      if (!cur[p]) cur[p] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(cur[p]);
+    }
+  }
+  YAML::Node last = chain.back();
+  require_section(last, parts.size() - 1);
+  if (last.IsSequence()) {
+    const size_t idx = ParseListIndex(parts.back(), key);
+    if (idx >= last.size()) throw InputError("list index out of range", {"--set", 0, key, ""});
+    last[idx] = value;
+  } else {
+    last[parts.back()] = value;
+  }
+}
+
+ConfigMap LoadConfigWithOverrides(const std::string& path,
+                                  const std::vector<std::string>& overrides) {
+  ConfigMap file = ConfigMap::LoadFile(path);
+  if (overrides.empty()) return file;
+  YAML::Node root = YAML::Clone(file.node());
+  for (const auto& o : overrides) ApplyOverride(root, o);
+  return ConfigMap(root, path, "");
 }
 
 }  // namespace thirdeye

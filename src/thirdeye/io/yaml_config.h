@@ -72,4 +72,13 @@ class ConfigMap {
 // The scalar as it stands in a YAML node ("" for non-scalars), for messages.
 std::string YamlScalarText(const YAML::Node& node);
 
+// Applies one "dotted.key=value" override (the value is parsed as YAML, so
+// lists like [1, 2] work; numeric components index into lists). Throws
+// InputError for a malformed assignment.
+void ApplyOverride(YAML::Node root, const std::string& assignment);
+
+// Loads a YAML file and applies the overrides in order.
+ConfigMap LoadConfigWithOverrides(const std::string& path,
+                                  const std::vector<std::string>& overrides);
+
 }  // namespace thirdeye

@@ -45,5 +45,23 @@ TEST(ConfigMap, WrongTypesAndNaNsAreErrorsNamingTheKey) {
   EXPECT_NE(err.find("outer.missing"), std::string::npos) << err;
 }
 
+// Hardening (issue 10, found by fuzz_config): an override below a scalar
+// ("rig.width" when rig is a number) escaped as yaml-cpp's exception.
+TEST(ApplyOverride, KeyBelowAScalarIsAnInputErrorNamingTheKey) {
+  YAML::Node root = YAML::Load("rig: 3\nlist: [1, 2]\n");
+  for (const char* assignment : {"rig.width=40", "list.0.x=1", "rig.a.b=2"}) {
+    try {
+      ApplyOverride(root, assignment);
+      FAIL() << "expected an error for " << assignment;
+    } catch (const InputError& e) {
+      const std::string key = std::string(assignment).substr(0, std::string(assignment).find('='));
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("not a section"), std::string::npos) << e.what();
+    }
+  }
+  ApplyOverride(root, "list.1=5");
+  EXPECT_EQ(root["list"][1].as<int>(), 5);
+}
+
 }  // namespace
 }  // namespace thirdeye

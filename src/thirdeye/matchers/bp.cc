@@ -294,17 +294,21 @@ void RegisterBeliefPropagationMatchers(MatcherRegistry& registry) {
   info.params = {
       ParamSpec::Int("levels", d.levels, "coarse-to-fine pyramid levels", 1, 12),
       ParamSpec::Int("iterations", d.iterations, "checkerboard iterations per level", 1, 1000),
-      ParamSpec::Double("data_weight", d.data_weight, "lambda, weight of the data cost", 1e-6, 1e6),
+      ParamSpec::Double("data_weight", d.data_weight,
+                        "lambda, weight of the data cost (the paper: 0.07)", 1e-6, 1e6),
       ParamSpec::Double("data_truncation", d.data_truncation,
-                        "absolute intensity difference at which the data cost saturates", 1e-6,
-                        1e6),
+                        "absolute intensity difference at which the data cost saturates (the "
+                        "paper: 15)",
+                        1e-6, 1e6),
       ParamSpec::Double("disc_truncation", d.disc_truncation,
-                        "saturation of the truncated linear smoothness cost", 1e-6, 1e6),
+                        "saturation of the truncated linear smoothness cost (the paper: 1.7)", 1e-6,
+                        1e6),
       ParamSpec::Double("smoothness_slope", d.smoothness_slope,
                         "smoothness cost per disparity step (the paper: 1)", 1e-6, 1e6),
-      ParamSpec::Double("sigma", d.sigma, "Gaussian pre-smoothing of the images (0 = none)", 0, 10),
+      ParamSpec::Double("sigma", d.sigma,
+                        "Gaussian pre-smoothing of the images, 0 = none (the paper: 0.7)", 0, 10),
       ParamSpec::Bool("use_color", d.use_color,
-                      "data cost on RGB, averaged over channels, instead of luma"),
+                      "data cost on RGB, averaged over channels, instead of luma (the paper)"),
   };
   info.create = [](const ParamSet& p) {
     BeliefPropagationOptions o;

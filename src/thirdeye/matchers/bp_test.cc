@@ -136,28 +136,30 @@ double BadNonocc(const Matcher& m, const std::string& dir) {
   return testing::MiddleburyV2BadNonocc(m, dir);
 }
 
-TEST(BeliefPropagationMiddlebury, PaperConstantsAndColourVariant) {
+TEST(BeliefPropagationMiddlebury, DefaultsMeetTargetsAndPaperConstants) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
   const MatcherRegistry reg = BeliefPropagationRegistry();
+  // The defaults (RGB data term): measured 1.89 / 1.38 / 11.20 / 4.74 against
+  // the targets 2.0 / 1.5 / 15 / 12.
+  const std::map<std::string, double> defaults = {
+      {"tsukuba", 1.95}, {"venus", 1.45}, {"teddy", 11.7}, {"cones", 5.2}};
   // The paper's constants on luma (the original code measures 1.97 / 1.16 /
-  // 22.4 / 20.4); the targets 2.0 / 1.5 / 15 / 12 hold for tsukuba and
-  // venus here (measured 1.97 / 1.30 / 20.25 / 15.32), teddy and cones with
-  // the colour variant below.
+  // 22.4 / 20.4; here 1.97 / 1.30 / 20.25 / 15.32).
   const std::map<std::string, double> paper = {
       {"tsukuba", 2.0}, {"venus", 1.5}, {"teddy", 21.0}, {"cones", 16.0}};
-  const std::map<std::string, double> colour = {
-      {"tsukuba", 2.5}, {"venus", 1.5}, {"teddy", 12.5}, {"cones", 6.5}};
   const auto bp = reg.Create("bp");
-  // RGB data term without pre-smoothing: measured 2.26 / 1.31 / 11.50 / 5.56.
-  const auto bp_colour = reg.Create(
-      "bp",
-      {{"use_color", "true"}, {"sigma", "0"}, {"data_weight", "0.1"}, {"disc_truncation", "2"}});
-  for (const auto& [scene, max_bad] : paper) {
+  const auto bp_paper = reg.Create("bp", {{"use_color", "false"},
+                                          {"sigma", "0.7"},
+                                          {"data_weight", "0.07"},
+                                          {"data_truncation", "15"},
+                                          {"disc_truncation", "1.7"}});
+  for (const auto& [scene, max_bad] : defaults) {
     const double bad = BadNonocc(*bp, root + "/" + scene);
-    const double bad_colour = BadNonocc(*bp_colour, root + "/" + scene);
-    std::printf("bp %-8s bad1 nonocc %.2f %% (colour %.2f %%)\n", scene.c_str(), bad, bad_colour);
+    const double bad_paper = BadNonocc(*bp_paper, root + "/" + scene);
+    std::printf("bp %-8s bad1 nonocc %.2f %% (paper constants %.2f %%)\n", scene.c_str(), bad,
+                bad_paper);
     EXPECT_LE(bad, max_bad) << scene;
-    EXPECT_LE(bad_colour, colour.at(scene)) << scene;
+    EXPECT_LE(bad_paper, paper.at(scene)) << scene;
   }
 }
 

@@ -94,8 +94,7 @@ class KzProblem {
       }
     }
     int nodes = 0;
-    for (int p = 0; p < n; ++p) {
-      const int x = p % w_;
+    for (int p = 0, x = 0; p < n; ++p, x = x + 1 == w_ ? 0 : x + 1) {
       const int d = labels_[p];
       node_a_[p] = node_b_[p] = -1;
       if (!swap) {
@@ -104,7 +103,7 @@ class KzProblem {
           node_b_[p] = nodes++;
           disp_b_[p] = static_cast<int16_t>(d);
         }
-        if (x - alpha >= 0) node_a_[p] = nodes++;
+        if (x - alpha >= 0 && !Dominated(p, x, alpha)) node_a_[p] = nodes++;
       } else {
         if (d != kOccluded && d != alpha && d != beta) continue;
         if (x - alpha >= 0 && !held_[p - alpha]) node_a_[p] = nodes++;
@@ -120,8 +119,7 @@ class KzProblem {
     g.add_node(nodes);
     c0_.assign(nodes, 0);
     c1_.assign(nodes, 0);
-    for (int p = 0; p < n; ++p) {
-      const int x = p % w_;
+    for (int p = 0, x = 0; p < n; ++p, x = x + 1 == w_ ? 0 : x + 1) {
       // Data term of the two variables; family A is active in the sink
       // segment (x = 1), family B in the source segment (x = 0).
       if (node_a_[p] >= 0) {
@@ -134,10 +132,22 @@ class KzProblem {
       if (x + 1 < w_) AddSmoothness(p, p + 1, x, x + 1, true, alpha, g);
       if (p + w_ < n) AddSmoothness(p, p + w_, x, x, false, alpha, g);
     }
-    for (int i = 0; i < nodes; ++i) g.add_tweights(i, c1_[i], c0_[i]);
-    g.maxflow();
+    int64_t identity = 0;
+    for (int i = 0; i < nodes; ++i) {
+      g.add_tweights(i, c1_[i], c0_[i]);
+      identity += c0_[i];
+    }
+    const int64_t cut = g.maxflow();
 
-    std::vector<int16_t> next = labels_;
+    // The move's energy: in an expansion, every variable in the source
+    // segment is the unchanged state (B active, A inactive) and costs the
+    // sum of c0 with no pairwise term, so the minimum cut differs from the
+    // current energy by cut - identity. A swap's unchanged state mixes both
+    // segments, so its energy is recomputed.
+    int64_t e = energy + cut - identity;
+    if (!swap && e >= energy) return false;
+    std::vector<int16_t>& next = next_;
+    next = labels_;
     for (int p = 0; p < n; ++p) {
       const int a = node_a_[p], b = node_b_[p];
       if (a < 0 && b < 0) continue;
@@ -149,7 +159,10 @@ class KzProblem {
       }
       next[p] = d;
     }
-    const int64_t e = Energy(next);
+    if (swap) e = Energy(next);
+#ifndef NDEBUG
+    THIRDEYE_CHECK(e == Energy(next));
+#endif
     if (e >= energy) return false;
     energy = e;
     labels_.swap(next);
@@ -158,6 +171,23 @@ class KzProblem {
 
  private:
   int Data(int p, int d) const { return cost_[static_cast<size_t>(p) * nd_ + (d - dmin_)]; }
+
+  // True when assignment (p, d) costs more than all its smoothness terms can
+  // save: D - K above the penalties with the four neighbours' assignments at
+  // d. Switching such an assignment off (p occluded) keeps uniqueness and
+  // strictly lowers the energy whatever the rest, so no optimal expansion
+  // activates it and it needs no node (often most of the labels of a pixel).
+  bool Dominated(int p, int x, int d) const {
+    const int excess = Data(p, d) - k_;
+    if (excess <= 0) return false;
+    if (excess > 4 * lambda1_) return true;
+    int pen = 0;
+    if (x > 0 && Valid(x - 1, d)) pen += Penalty(p - 1, d, true);
+    if (x + 1 < w_) pen += Penalty(p, d, true);
+    if (p >= w_) pen += Penalty(p - w_, d, false);
+    if (p + w_ < w_ * h_) pen += Penalty(p, d, false);
+    return excess > pen;
+  }
 
   // Potts penalty between assignments (p, d) and (q, d), q the right (or
   // lower) neighbour of p: lambda1 unless an intensity edge separates them
@@ -227,6 +257,7 @@ class KzProblem {
     const cv::Mat lf = ToFloat255(in.left), rf = ToFloat255(in.right);
     const int ch = lf.channels();
     // Per image: value, interval min, interval max, all doubled to stay integer.
+    auto Mid = [](int a, int b) { return (a + b) / 2; };  // exact: values are doubled
     auto prepare = [&](const cv::Mat& f, std::vector<int>& val, std::vector<int>& lo,
                        std::vector<int>& hi) {
       const size_t n = static_cast<size_t>(w_) * h_ * ch;
@@ -245,10 +276,18 @@ class KzProblem {
           for (int c = 0; c < ch; ++c) {
             const size_t i = (static_cast<size_t>(y) * w_ + x) * ch + c;
             const int v = val[i];
-            const int vm = x > 0 ? (v + val[i - ch]) / 2 : v;
-            const int vp = x + 1 < w_ ? (v + val[i + ch]) / 2 : v;
-            lo[i] = std::min({v, vm, vp});
-            hi[i] = std::max({v, vm, vp});
+            const size_t row = static_cast<size_t>(w_) * ch;
+            const int vm = x > 0 ? Mid(v, val[i - ch]) : v;
+            const int vp = x + 1 < w_ ? Mid(v, val[i + ch]) : v;
+            int l = std::min({v, vm, vp}), u = std::max({v, vm, vp});
+            if (o_.subpixel_neighbours == 4) {
+              const int vu = y > 0 ? Mid(v, val[i - row]) : v;
+              const int vd = y + 1 < h_ ? Mid(v, val[i + row]) : v;
+              l = std::min({l, vu, vd});
+              u = std::max({u, vu, vd});
+            }
+            lo[i] = l;
+            hi[i] = u;
           }
     };
     std::vector<int> lv, llo, lhi, rv, rlo, rhi;
@@ -305,26 +344,33 @@ class KzProblem {
     flags(right_, flat_rh_, flat_rv_);
   }
 
-  // K as in the original description: the mean over pixels of the k-th
-  // smallest data cost, k = (number of disparities + 2) / 4.
+  // K as in the original description: the mean, over the pixels that see
+  // every disparity, of the k-th smallest data cost, k = (number of
+  // disparities + 2) / 4 and at least 3 (a typical cost of a wrong match).
+  // Images narrower than the range fall back to pixels seeing k disparities.
   int AutomaticK() const {
-    const int k = std::max(1, (nd_ + 2) / 4);
-    std::vector<double> sums(h_, 0.0);
-    std::vector<int64_t> counts(h_, 0);
-    ParallelFor(0, h_, [&](int64_t y) {
-      std::vector<uint16_t> c(nd_);
-      for (int x = 0; x < w_; ++x) {
-        const int valid = std::min(nd_, x - dmin_ + 1);
-        if (valid < k) continue;
-        const uint16_t* src = &cost_[(static_cast<size_t>(y) * w_ + x) * nd_];
-        std::copy(src, src + valid, c.begin());
-        std::nth_element(c.begin(), c.begin() + (k - 1), c.begin() + valid);
-        sums[y] += c[k - 1];
-        ++counts[y];
-      }
-    });
-    const double total = std::accumulate(sums.begin(), sums.end(), 0.0);
-    const int64_t count = std::accumulate(counts.begin(), counts.end(), int64_t{0});
+    const int k = std::min(nd_, std::max(3, (nd_ + 2) / 4));
+    auto mean_kth = [&](int min_valid, int64_t* count) {
+      std::vector<double> sums(h_, 0.0);
+      std::vector<int64_t> counts(h_, 0);
+      ParallelFor(0, h_, [&](int64_t y) {
+        std::vector<uint16_t> c(nd_);
+        for (int x = 0; x < w_; ++x) {
+          const int valid = std::min(nd_, x - dmin_ + 1);
+          if (valid < min_valid) continue;
+          const uint16_t* src = &cost_[(static_cast<size_t>(y) * w_ + x) * nd_];
+          std::copy(src, src + valid, c.begin());
+          std::nth_element(c.begin(), c.begin() + (k - 1), c.begin() + valid);
+          sums[y] += c[k - 1];
+          ++counts[y];
+        }
+      });
+      *count = std::accumulate(counts.begin(), counts.end(), int64_t{0});
+      return std::accumulate(sums.begin(), sums.end(), 0.0);
+    };
+    int64_t count = 0;
+    double total = mean_kth(nd_, &count);
+    if (count == 0) total = mean_kth(k, &count);
     if (count == 0) return scale_;
     return std::max(1, static_cast<int>(std::lround(total / count)));
   }
@@ -338,6 +384,7 @@ class KzProblem {
   std::vector<uint8_t> flat_lh_, flat_lv_, flat_rh_, flat_rv_;
   std::vector<int16_t> labels_;
   // Per-move scratch.
+  std::vector<int16_t> next_;
   std::vector<int> node_a_, node_b_, right_b_, c0_, c1_;
   std::vector<int16_t> disp_b_;
   std::vector<uint8_t> held_;
@@ -355,6 +402,8 @@ std::string GraphCutOptions::Check() const {
   if (data_cost != "l1" && data_cost != "l2")
     return "data_cost must be 'l1' or 'l2', got '" + data_cost + "'";
   if (!(cutoff > 0) || cutoff > 255) return "cutoff must be in (0, 255]";
+  if (subpixel_neighbours != 2 && subpixel_neighbours != 4)
+    return "subpixel_neighbours must be 2 or 4";
   if (occlusion_cost * CostScale(data_cost) > 30000 || smoothness * CostScale(data_cost) > 30000)
     return "occlusion_cost and smoothness must stay below 7500 (l2) or 1875 (l1)";
   return "";
@@ -371,7 +420,9 @@ MatchResult GraphCutMatcher::Match(const MatchInput& in, GraphCutReport* report)
   const int w = in.left.cols, h = in.left.rows;
   if (in.max_disparity > 32000) throw InputError("gc: max disparity must be below 32000");
   KzProblem problem(in, options_);
-  Graph graph(2 * w * h, 12 * w * h);
+  // At most two variables per pixel, and six edges: the pixel's uniqueness,
+  // its right pixel's, and one per family to the right and lower neighbour.
+  Graph graph(2 * w * h, 6 * w * h);
   int64_t energy = problem.Energy(problem.labels());
   GraphCutReport local;
   local.occlusion_cost = problem.k();
@@ -424,6 +475,7 @@ MatchResult GraphCutMatcher::Match(const MatchInput& in, GraphCutReport* report)
       if (d != kOccluded) row[x] = static_cast<float>(d);
     }
   }
+  local.recomputed_energy = problem.Energy(labels);
   if (report) *report = std::move(local);
   return result;
 }
@@ -441,11 +493,12 @@ void RegisterGraphCutMatchers(MatcherRegistry& registry) {
       ParamSpec::Choice("moves", d.moves, {"expansion", "swap"},
                         "alpha-expansion (the paper) or alpha-beta swap moves"),
       ParamSpec::Int("max_iterations", d.max_iterations,
-                     "maximum sweeps over all moves (stops earlier when none lowers the energy)", 1,
-                     100),
+                     "maximum sweeps over all moves (stops earlier when none lowers the energy; "
+                     "Kolmogorov's code: 4)",
+                     1, 100),
       ParamSpec::Double("occlusion_cost", d.occlusion_cost,
                         "K, cost of an occluded pixel; 0 = automatic (mean k-th smallest data "
-                        "cost, k = (labels + 2) / 4)",
+                        "cost, k = max(3, (labels + 2) / 4))",
                         0, 7500),
       ParamSpec::Double("smoothness", d.smoothness,
                         "lambda: Potts penalty 3 lambda in flat regions, lambda across edges; "
@@ -456,6 +509,10 @@ void RegisterGraphCutMatchers(MatcherRegistry& registry) {
       ParamSpec::Choice("data_cost", d.data_cost, {"l1", "l2"},
                         "L1 or squared truncated Birchfield-Tomasi distance"),
       ParamSpec::Double("cutoff", d.cutoff, "truncation of the intensity distance", 1, 255),
+      ParamSpec::Int("subpixel_neighbours", d.subpixel_neighbours,
+                     "neighbours spanning the Birchfield-Tomasi interval: 2 (horizontal) or 4 "
+                     "(also vertical, as Kolmogorov's code)",
+                     2, 4),
       ParamSpec::Bool("random_order", d.random_order,
                       "visit the moves in a seeded random order each sweep"),
       ParamSpec::Int("seed", d.seed, "seed of the move order", 0, 2147483647),
@@ -469,6 +526,7 @@ void RegisterGraphCutMatchers(MatcherRegistry& registry) {
     o.edge_threshold = static_cast<int>(p.GetInt("edge_threshold"));
     o.data_cost = p.GetString("data_cost");
     o.cutoff = p.GetDouble("cutoff");
+    o.subpixel_neighbours = static_cast<int>(p.GetInt("subpixel_neighbours"));
     o.random_order = p.GetBool("random_order");
     o.seed = static_cast<int>(p.GetInt("seed"));
     return std::make_unique<GraphCutMatcher>(o);

@@ -7,6 +7,15 @@
 // lambda1 = 3 lambda inside uniform regions and lambda2 = lambda across
 // intensity edges. Moves (alpha-expansions, or alpha-beta swaps) are solved
 // exactly by max-flow (Boykov-Kolmogorov, Debian libmaxflow).
+//
+// As in Kolmogorov's code: Birchfield-Tomasi intervals from four neighbours,
+// distances truncated at 30 before squaring, automatic K = the mean k-th
+// smallest data cost (k = labels / 4, at least 3) and lambda = K / 5. That K
+// grows with the disparity range: on venus the range 0..31 of the v2 loader
+// gives K = 23 (2.3 % bad > 1 px), the official 0..19 K = 11.5 (1.2 %).
+// Speed: an assignment whose data cost exceeds K by more than its four
+// smoothness penalties gets no node (no optimal move activates it), and an
+// expansion's energy is read from the cut rather than recounted.
 #pragma once
 
 #include <cstdint>
@@ -25,13 +34,22 @@ struct GraphCutOptions {
   // switch on or off). Swaps cannot move a pixel whose target right pixel is
   // held by a third disparity, so they reach poorer minima than expansions.
   std::string moves = "expansion";
-  int max_iterations = 4;        // sweeps over all labels (or label pairs)
+  // Sweeps over all labels (or label pairs); stops earlier when a sweep
+  // accepts no move. Kolmogorov's code caps at 4; on Middlebury v2 the
+  // energy after 2 sweeps is within 0.03 % of that after 4, the accuracy the
+  // same (bench/global_bench: run gc4), at half the time.
+  int max_iterations = 2;
   double occlusion_cost = 0;     // K in intensity units; 0 = automatic
   double smoothness = 0;         // lambda; 0 = automatic (K / 5)
   int edge_threshold = 8;        // intensity step that makes lambda2 apply
   std::string data_cost = "l2";  // "l1" or "l2" on the truncated distance
-  double cutoff = 30;            // truncation of the Birchfield-Tomasi distance
-  bool random_order = true;      // shuffle the labels each sweep (seeded)
+  // Neighbours whose half-way intensities span the Birchfield-Tomasi
+  // interval: 2 (left and right, as Birchfield & Tomasi) or 4 (also above and
+  // below, as Kolmogorov's code described in IPOL 2014: tolerates small
+  // vertical misalignment).
+  int subpixel_neighbours = 4;
+  double cutoff = 30;        // truncation of the Birchfield-Tomasi distance
+  bool random_order = true;  // shuffle the labels each sweep (seeded)
   int seed = 0;
 
   // Empty when valid, else a message naming the violated constraint.
@@ -43,6 +61,8 @@ struct GraphCutReport {
   double occlusion_cost = 0;      // K used (intensity units)
   double smoothness = 0;          // lambda used
   std::vector<int64_t> energies;  // after each sweep (first = initial)
+  int64_t recomputed_energy = 0;  // of the final labels, from scratch (a check
+                                  // on the energies tracked through the cuts)
   int moves_tried = 0;
   int moves_accepted = 0;
 };

@@ -43,15 +43,20 @@ TEST(GraphCut, RecoversConstantShiftWithLeftBorderOccluded) {
     for (int channels : {1, 3}) {
       cv::Mat left, right;
       ShiftedPair(6, channels, &left, &right);
+      // On i.i.d. noise, intervals spanned by four neighbours cover much of
+      // the range, so K is small and the data term weak (expansions still
+      // recover the shift); swaps are checked with the two-neighbour intervals.
+      const bool swap = std::string(moves) == "swap";
       GraphCutReport report;
       const MatchResult r =
-          GraphCutMatcher(GraphCutOptions{.moves = moves}).Match({left, right, 0, 10}, &report);
+          GraphCutMatcher(GraphCutOptions{.moves = moves, .subpixel_neighbours = swap ? 2 : 4})
+              .Match({left, right, 0, 10}, &report);
       int correct = 0;
       for (int y = 0; y < left.rows; ++y)
         for (int x = 6; x < left.cols; ++x) correct += r.disparity.at<float>(y, x) == 6.0f;
       // Swap moves change only two labels at a time and pixels at a third
       // label block them through uniqueness: they find poorer minima.
-      const double share = std::string(moves) == "expansion" ? 0.99 : 0.3;
+      const double share = swap ? 0.3 : 0.99;
       EXPECT_GE(correct, share * left.rows * (left.cols - 6)) << moves << " " << channels;
       // The first 6 columns have no match in the right image: occluded or any
       // visible disparity (x - d >= 0), never an impossible one.
@@ -65,6 +70,8 @@ TEST(GraphCut, RecoversConstantShiftWithLeftBorderOccluded) {
       for (size_t i = 1; i < report.energies.size(); ++i)
         EXPECT_LE(report.energies[i], report.energies[i - 1]);
       EXPECT_LT(report.energies.back(), report.energies.front());
+      // The energy tracked through the cuts is the energy of the final labels.
+      EXPECT_EQ(report.energies.back(), report.recomputed_energy) << moves << " " << channels;
       EXPECT_GT(report.occlusion_cost, 0);
       EXPECT_NEAR(report.smoothness, report.occlusion_cost / 5, 0.25);
     }
@@ -103,6 +110,8 @@ TEST(GraphCut, RejectsBadOptions) {
   EXPECT_THROW(reg.Create("gc", {{"max_iterations", "0"}}), InputError);
   EXPECT_FALSE(GraphCutOptions{.data_cost = "l3"}.Check().empty());
   EXPECT_FALSE(GraphCutOptions{.occlusion_cost = -1}.Check().empty());
+  EXPECT_FALSE(GraphCutOptions{.subpixel_neighbours = 3}.Check().empty());
+  EXPECT_THROW(reg.Create("gc", {{"subpixel_neighbours", "3"}}), InputError);
   EXPECT_TRUE(GraphCutOptions{}.Check().empty());
 }
 
@@ -111,12 +120,11 @@ double BadNonocc(const Matcher& m, const std::string& dir) {
   return testing::MiddleburyV2BadNonocc(m, dir);
 }
 
-// Teddy and cones take tens of seconds: they are scored in bench/global_bench.
-TEST(GraphCutMiddlebury, TsukubaAndVenus) {
+// The targets are 1.5 / 1.5 / 10.5 / 6.0 (IPOL KZ2 measured 1.42 /
+// 1.14 / 9.86 / 5.69). Measured at the defaults: 1.28 / 2.33 / 11.21 / 5.99;
+// venus and teddy miss (venus: K from the wider loader range, see gc.h).
+void ExpectBadAtMost(const std::map<std::string, double>& limit) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
-  // Measured 1.86 / 2.62 at the defaults; the targets (IPOL KZ2
-  // measured 1.42 / 1.14) are not reached yet, so these guard the current level.
-  const std::map<std::string, double> limit = {{"tsukuba", 2.0}, {"venus", 2.8}};
   const auto gc = GraphCutRegistry().Create("gc");
   for (const auto& [scene, max_bad] : limit) {
     const double bad = BadNonocc(*gc, root + "/" + scene);
@@ -124,6 +132,10 @@ TEST(GraphCutMiddlebury, TsukubaAndVenus) {
     EXPECT_LE(bad, max_bad) << scene;
   }
 }
+
+TEST(GraphCutMiddlebury, TsukubaAndVenus) { ExpectBadAtMost({{"tsukuba", 1.45}, {"venus", 2.5}}); }
+
+TEST(GraphCutMiddlebury, TeddyAndCones) { ExpectBadAtMost({{"teddy", 11.6}, {"cones", 6.2}}); }
 
 }  // namespace
 }  // namespace thirdeye

@@ -25,6 +25,8 @@ std::string MsaOptions::Check() const {
   if (window < 1 || window % 2 == 0 || window > 31) return "window must be odd and in [1, 31]";
   if (!(threshold > 0)) return "threshold must be > 0";
   if (!(tolerance >= 0)) return "tolerance must be >= 0";
+  if (!(prefilter_cap >= 0)) return "prefilter_cap must be >= 0";
+  if (shiftable < 0 || shiftable > 15) return "shiftable must be in [0, 15]";
   if (min_region < 1) return "min_region must be >= 1";
   if (!(lr_max_diff >= 0)) return "lr_max_diff must be >= 0";
   return "";
@@ -129,6 +131,21 @@ cv::Mat MatchByConnectivity(const cv::Mat& left, const cv::Mat& right, int dmin,
     if (o.window > 1)
       cv::boxFilter(cost, cost, -1, cv::Size(o.window, o.window), cv::Point(-1, -1), true,
                     cv::BORDER_REPLICATE);
+    // Shiftable windows: a pixel takes the best window that contains it, not
+    // only the one centred on it, so that windows need not straddle a depth
+    // edge (less foreground fattening). Pixels whose own field leaves the
+    // range stay unmatchable.
+    if (o.shiftable > 0) {
+      const int k = 2 * o.shiftable + 1;
+      cv::erode(cost, cost, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)),
+                cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+      for (int y = 0; y < h; ++y) {
+        float* cr = cost.ptr<float>(y);
+        const float* dr = disp.ptr<float>(y);
+        for (int x = 0; x < w; ++x)
+          if (dr[x] < dmin || dr[x] > dmax || x - dr[x] < 0 || x - dr[x] > w - 1) cr[x] = kOutside;
+      }
+    }
   };
 
   // Pass 1: the best dissimilarity of every pixel over all hypotheses.
@@ -193,7 +210,19 @@ MsaMatcher::MsaMatcher(const MsaOptions& options) : options_(options) {
 
 MatchResult MsaMatcher::Match(const MatchInput& in) const {
   // Luma keeps the many hypotheses affordable.
-  const cv::Mat left = ToLumaFloat(in.left), right = ToLumaFloat(in.right);
+  cv::Mat left = ToLumaFloat(in.left), right = ToLumaFloat(in.right);
+  if (options_.prefilter_cap > 0) {
+    // Horizontal intensity gradient, capped: insensitive to brightness offsets
+    // between the views and to the exact level of a textureless region, it
+    // leaves matching to texture (as block matchers prefilter).
+    const float cap = static_cast<float>(options_.prefilter_cap);
+    for (cv::Mat* m : {&left, &right}) {
+      cv::Mat g;
+      cv::Sobel(*m, g, CV_32F, 1, 0, 3, 1.0, 0, cv::BORDER_REPLICATE);
+      cv::min(cv::max(g, -cap), cap, g);
+      *m = g;
+    }
+  }
   MatchResult result;
   result.disparity =
       MatchByConnectivity(left, right, in.min_disparity, in.max_disparity, options_, nullptr);
@@ -217,6 +246,8 @@ MsaOptions MsaOptionsFromParams(const ParamSet& p) {
   o.slant_steps = static_cast<int>(p.GetInt("slant_steps"));
   o.intercept_step = p.GetDouble("intercept_step");
   o.window = static_cast<int>(p.GetInt("window"));
+  o.prefilter_cap = p.GetDouble("prefilter_cap");
+  o.shiftable = static_cast<int>(p.GetInt("shiftable"));
   o.threshold = p.GetDouble("threshold");
   o.tolerance = p.GetDouble("tolerance");
   o.min_region = static_cast<int>(p.GetInt("min_region"));
@@ -237,6 +268,11 @@ void RegisterMsaMatcher(MatcherRegistry& registry) {
                         "spacing of the disparity-field intercepts, pixels", 0.1, 4),
       ParamSpec::Int("window", d.window, "side (odd) of the window averaging the dissimilarity", 1,
                      31),
+      ParamSpec::Double("prefilter_cap", d.prefilter_cap,
+                        "match the horizontal gradient capped at this (0 = raw luma)", 0, 1e4),
+      ParamSpec::Int("shiftable", d.shiftable,
+                     "radius of the shiftable-window minimum over window costs (0 = centred only)",
+                     0, 15),
       ParamSpec::Double("threshold", d.threshold,
                         "largest Birchfield-Tomasi dissimilarity of a match (8-bit units)", 0.01,
                         255),

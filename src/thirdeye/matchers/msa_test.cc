@@ -56,6 +56,9 @@ TEST(Msa, OptionsCheckNamesTheProblem) {
   o = MsaOptions();
   o.intercept_step = 0;
   EXPECT_NE(o.Check().find("intercept_step"), std::string::npos);
+  o = MsaOptions();
+  o.shiftable = 16;
+  EXPECT_NE(o.Check().find("shiftable"), std::string::npos);
   EXPECT_THROW(MatcherRegistry::Global().Create("msa", {{"threshold", "-1"}}), InputError);
 }
 
@@ -126,23 +129,37 @@ double BadNonocc(const cv::Mat& disparity, const TripletFrame& f) {
   return 100.0 * bad / counted;
 }
 
-// Middlebury v2 tsukuba (the fastest scene), % bad > 1 px non-occluded after
-// filling holes by background. The issue asks for better than sad on all four
-// scenes; the bound guards today's figure (bench/segment_bench has all four).
-TEST(MsaMiddlebury, TsukubaBadPixelsAtMost) {
-  THIRDEYE_REQUIRE_DATA(dir, "middlebury/v2/tsukuba");
+// Middlebury v2, % bad > 1 px non-occluded after filling holes by background.
+// The issue asks for better than sad on every scene: each scene asserts that,
+// and today's figure with a small margin (measured 3.94 / 1.39 / 8.35 / 4.58;
+// sad 5.65 / 2.16 / 10.69 / 5.01).
+class MsaMiddlebury : public ::testing::TestWithParam<std::pair<const char*, double>> {};
+
+TEST_P(MsaMiddlebury, BadPixelsBelowSadAndAtMost) {
+  const auto [scene, bound] = GetParam();
+  THIRDEYE_REQUIRE_DATA(dir, std::string("middlebury/v2/") + scene);
   const TripletFrame f = OpenMiddleburyV2(dir)->LoadFrame(0);
+  const MatchInput input{f.left, f.right, f.min_disparity, f.max_disparity};
   const auto t0 = std::chrono::steady_clock::now();
-  MatchResult r = MatcherRegistry::Global().Create("msa")->Match(
-      {f.left, f.right, f.min_disparity, f.max_disparity});
+  MatchResult r = MatcherRegistry::Global().Create("msa")->Match(input);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   FillHolesByBackground(r.disparity);
   const double bad = BadNonocc(r.disparity, f);
+  MatchResult sad = MatcherRegistry::Global().Create("sad")->Match(input);
+  FillHolesByBackground(sad.disparity);
+  const double sad_bad = BadNonocc(sad.disparity, f);
   RecordProperty("bad_nonocc", std::to_string(bad));
-  std::cout << "tsukuba: msa bad nonocc " << bad << " % in " << seconds << " s\n";
-  EXPECT_LE(bad, 9.0);
+  std::cout << scene << ": msa bad nonocc " << bad << " % in " << seconds << " s (sad " << sad_bad
+            << " %)\n";
+  EXPECT_LT(bad, sad_bad);
+  EXPECT_LE(bad, bound);
 }
+
+INSTANTIATE_TEST_SUITE_P(Scenes, MsaMiddlebury,
+                         ::testing::Values(std::pair{"tsukuba", 4.3}, std::pair{"venus", 1.6},
+                                           std::pair{"teddy", 8.8}, std::pair{"cones", 4.9}),
+                         [](const auto& info) { return std::string(info.param.first); });
 
 }  // namespace
 }  // namespace thirdeye

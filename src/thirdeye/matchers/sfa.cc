@@ -30,6 +30,7 @@ std::string SfaOptions::Check() const {
     return "reliable_window must be odd and in [1, 31], got " + std::to_string(reliable_window);
   if (weight_steps < 1 || weight_steps > 101) return "weight_steps must be in [1, 101]";
   if (!(cost_truncation > 0)) return "cost_truncation must be > 0";
+  if (!(truncation_factor >= 0)) return "truncation_factor must be >= 0";
   if (!(min_reliable_fraction >= 0 && min_reliable_fraction <= 1))
     return "min_reliable_fraction must be in [0, 1]";
   if (min_reliable_pixels < 3) return "min_reliable_pixels must be >= 3 (a plane has 3 unknowns)";
@@ -38,6 +39,8 @@ std::string SfaOptions::Check() const {
   if (!(smoothness >= 0)) return "smoothness must be >= 0";
   if (!(colour_sigma >= 0)) return "colour_sigma must be >= 0";
   if (bp_iterations < 0) return "bp_iterations must be >= 0";
+  if (border_radius < 0 || border_radius > 15) return "border_radius must be in [0, 15]";
+  if (!(border_margin >= 0)) return "border_margin must be >= 0";
   return "";
 }
 
@@ -584,14 +587,32 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
     ParallelForRange(
         0, static_cast<int64_t>(sad.size()),
         [&](int64_t lo, int64_t hi) {
-          for (int64_t i = lo; i < hi; ++i)
-            sad[i] = std::min((1 - wgt) * sad[i] + wgt * grad[i], vol.truncation);
+          for (int64_t i = lo; i < hi; ++i) sad[i] = (1 - wgt) * sad[i] + wgt * grad[i];
+        },
+        1 << 16);
+    // Adaptive cap: a multiple of the median cost of the cross-checked
+    // matches, so that it sits as far above a good match whatever the
+    // texture and noise of the scene.
+    if (o.truncation_factor > 0) {
+      std::vector<float> matched;
+      for (size_t p = 0; p < reliable.size(); ++p)
+        if (reliable[p] >= 0) matched.push_back(sad[p * nd + reliable[p]]);
+      if (!matched.empty()) {
+        std::nth_element(matched.begin(), matched.begin() + matched.size() / 2, matched.end());
+        const float median = matched[matched.size() / 2];
+        if (median > 0) vol.truncation = static_cast<float>(o.truncation_factor * median);
+      }
+    }
+    ParallelForRange(
+        0, static_cast<int64_t>(sad.size()),
+        [&](int64_t lo, int64_t hi) {
+          for (int64_t i = lo; i < hi; ++i) sad[i] = std::min(sad[i], vol.truncation);
         },
         1 << 16);
     vol.cost = std::move(sad);
-    spdlog::debug("sfa: weight {:.2f}, {} reliable pixels ({:.2f} s)", wgt,
+    spdlog::debug("sfa: weight {:.2f}, {} reliable pixels, cost cap {:.2f} ({:.2f} s)", wgt,
                   std::count_if(reliable.begin(), reliable.end(), [](int k) { return k >= 0; }),
-                  elapsed());
+                  vol.truncation, elapsed());
   }
 
   // Reliable samples per segment, and the initial plane of each segment that has enough.
@@ -700,6 +721,8 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
     }
     plane_set = std::move(next);
   }
+  if (o.fronto_planes)
+    for (int d = in.min_disparity; d <= in.max_disparity; ++d) plane_set.push_back({0, 0, 1.0 * d});
   const int nl = static_cast<int>(plane_set.size());
   spdlog::debug("sfa: {} planes after refinement ({:.2f} s)", nl, elapsed());
 
@@ -815,6 +838,42 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
 
   MatchResult result;
   paint(&result.disparity);
+  if (o.border_radius > 0) {
+    // Segments that straddle a depth edge: pixels near a segment border may
+    // belong to the surface of a neighbouring segment. Each takes the plane
+    // (of the segments within the radius) that matches it best, its own plane
+    // unless another is cheaper by the margin. Reads labels only: deterministic.
+    const int r = o.border_radius;
+    const float margin = static_cast<float>(o.border_margin);
+    const int* lab = labels.ptr<int>();
+    ParallelFor(0, h, [&](int64_t y64) {
+      const int y = static_cast<int>(y64);
+      float* out = result.disparity.ptr<float>(y);
+      std::vector<int> candidates;
+      for (int x = 0; x < w; ++x) {
+        const int own = label[lab[y * w + x]];
+        candidates.clear();
+        for (int v = std::max(0, y - r); v <= std::min(h - 1, y + r); ++v)
+          for (int u = std::max(0, x - r); u <= std::min(w - 1, x + r); ++u) {
+            const int l = label[lab[v * w + u]];
+            if (l != own && std::find(candidates.begin(), candidates.end(), l) == candidates.end())
+              candidates.push_back(l);
+          }
+        if (candidates.empty()) continue;
+        float best = vol.AtReal(x, y, plane_set[own].At(x, y)) - margin;
+        int arg = own;
+        std::sort(candidates.begin(), candidates.end());
+        for (int l : candidates) {
+          const float c = vol.AtReal(x, y, plane_set[l].At(x, y));
+          if (c < best) {
+            best = c;
+            arg = l;
+          }
+        }
+        out[x] = std::clamp(static_cast<float>(plane_set[arg].At(x, y)), lo, hi);
+      }
+    });
+  }
   return result;
 }
 
@@ -828,6 +887,7 @@ SfaOptions SfaOptionsFromParams(const ParamSet& p) {
   o.reliable_window = static_cast<int>(p.GetInt("reliable_window"));
   o.weight_steps = static_cast<int>(p.GetInt("weight_steps"));
   o.cost_truncation = p.GetDouble("cost_truncation");
+  o.truncation_factor = p.GetDouble("truncation_factor");
   o.min_reliable_fraction = p.GetDouble("min_reliable_fraction");
   o.min_reliable_pixels = static_cast<int>(p.GetInt("min_reliable_pixels"));
   o.refine_iterations = static_cast<int>(p.GetInt("refine_iterations"));
@@ -835,6 +895,9 @@ SfaOptions SfaOptionsFromParams(const ParamSet& p) {
   o.smoothness = p.GetDouble("smoothness");
   o.colour_sigma = p.GetDouble("colour_sigma");
   o.bp_iterations = static_cast<int>(p.GetInt("bp_iterations"));
+  o.fronto_planes = p.GetBool("fronto_planes");
+  o.border_radius = static_cast<int>(p.GetInt("border_radius"));
+  o.border_margin = p.GetDouble("border_margin");
   return o;
 }
 
@@ -858,6 +921,10 @@ void RegisterSfaMatcher(MatcherRegistry& registry) {
                      101),
       ParamSpec::Double("cost_truncation", d.cost_truncation,
                         "cap of the per-pixel cost in segment costs (8-bit units)", 0.01, 1e6),
+      ParamSpec::Double("truncation_factor", d.truncation_factor,
+                        "per-pixel cost cap as a multiple of the median cost of the "
+                        "cross-checked matches (0 = cost_truncation)",
+                        0, 1e3),
       ParamSpec::Double("min_reliable_fraction", d.min_reliable_fraction,
                         "fraction of cross-checked pixels a segment needs to fit its own plane", 0,
                         1),
@@ -877,6 +944,14 @@ void RegisterSfaMatcher(MatcherRegistry& registry) {
                         0, 1e6),
       ParamSpec::Int("bp_iterations", d.bp_iterations, "belief-propagation sweeps (at most)", 0,
                      1000),
+      ParamSpec::Bool("fronto_planes", d.fronto_planes,
+                      "add a fronto-parallel plane at every integer disparity to the plane set"),
+      ParamSpec::Int("border_radius", d.border_radius,
+                     "pixels this close to another segment may take its plane when it matches "
+                     "better (0 = off)",
+                     0, 15),
+      ParamSpec::Double("border_margin", d.border_margin,
+                        "cost advantage another segment's plane needs at a border pixel", 0, 1e6),
   };
   registry.Register({"sfa",
                      "segment-based stereo: mean-shift segments, self-adapting dissimilarity, "

@@ -11,6 +11,9 @@
 // their cheapest plane and refitting planes over the grouped segments; and
 // min-sum loopy belief propagation on the segment adjacency graph with the
 // planes as labels and a Potts penalty weighted by the shared border length.
+// Fronto-parallel planes join the refined set; a final per-pixel pass lets
+// pixels next to a segment border take a neighbouring segment's plane when it
+// matches them better (segments that straddle a depth edge).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -33,16 +36,25 @@ struct SfaOptions {
   int max_segment_size = 0;     // larger regions are split into tiles (0 = never)
 
   // Self-adapting dissimilarity.
-  int window = 3;               // aggregation window side (odd) of the segment costs
-  int reliable_window = 3;      // the same for the cross-checked winner-take-all
-  int weight_steps = 11;        // candidate weights w = k / (steps - 1), k = 0..steps-1
-  double cost_truncation = 15;  // per-pixel cost cap (robustness to occlusions)
+  int window = 3;           // aggregation window side (odd) of the segment costs
+  int reliable_window = 3;  // the same for the cross-checked winner-take-all
+  int weight_steps = 11;    // candidate weights w = k / (steps - 1), k = 0..steps-1
+  // Per-pixel cost cap: robustness to occlusions. A lower cap helps venus
+  // (1.72 % bad at 15, 0.94 at 9.5) but hurts tsukuba and loses the slanted
+  // synthetic plane (too close to the cost of its interpolated noise).
+  // With truncation_factor > 0 the cap is that multiple of the median cost of
+  // the cross-checked matches instead (2.3 was tried: worse on tsukuba/teddy).
+  double cost_truncation = 15;
+  double truncation_factor = 0;
 
   // Plane fitting.
   double min_reliable_fraction = 0.3;  // of a segment's pixels, to fit its own plane
   int min_reliable_pixels = 8;
   int refine_iterations = 3;         // assign-and-refit rounds of the plane set
   double plane_merge_tolerance = 0;  // pixels: closer refined planes become one (0 = off)
+  // Fronto-parallel planes at every integer disparity join the refined set, so
+  // that segments without a trustworthy fit of their own still find a level surface.
+  bool fronto_planes = true;
 
   // Belief propagation over segments.
   double smoothness = 4.0;  // Potts penalty per shared border pixel, in cost units
@@ -50,6 +62,13 @@ struct SfaOptions {
   // colours of the two segments (0 = border length only).
   double colour_sigma = 0;
   int bp_iterations = 40;
+
+  // Final per-pixel pass: a pixel within this many pixels of another segment
+  // takes the plane of its own or a nearby segment with the lowest matching
+  // cost (segments that straddle a depth edge; 0 = off)...
+  int border_radius = 1;
+  // ...when that cost is lower than its own plane's by more than this.
+  double border_margin = 0;
 
   std::string Check() const;
 };

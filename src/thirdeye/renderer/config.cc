@@ -455,60 +455,6 @@ Rgb ParseColor(const ConfigMap& m, const std::string& key, const Rgb& fallback) 
   return Rgb(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
 }
 
-void ApplyOverride(YAML::Node root, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError("override '" + assignment + "' is not key=value", {"--set", 0, "", ""});
-  const std::string key = assignment.substr(0, eq);
-  YAML::Node value;
-  try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw InputError("override value is not valid YAML: " + std::string(e.what()),
-                     {"--set", 0, key, ""});
-  }
-  std::vector<std::string> parts;
-  size_t start = 0;
-  while (true) {
-    const auto dot = key.find('.', start);
-    parts.push_back(key.substr(start, dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  // yaml-cpp nodes are handles: walk with copies of the handles, creating maps on the way.
-  std::vector<YAML::Node> chain{root};
-  for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node cur = chain.back();
-    const std::string& p = parts[i];
-    if (p.empty()) throw InputError("empty component in override key", {"--set", 0, key, ""});
-    if (cur.IsSequence()) {
-      const size_t idx = std::stoul(p);
-      if (idx >= cur.size()) throw InputError("list index out of range", {"--set", 0, key, ""});
-      chain.push_back(cur[idx]);
-    } else {
-      if (!cur[p]) cur[p] = YAML::Node(YAML::NodeType::Map);
-      chain.push_back(cur[p]);
-    }
-  }
-  YAML::Node last = chain.back();
-  if (last.IsSequence()) {
-    const size_t idx = std::stoul(parts.back());
-    if (idx >= last.size()) throw InputError("list index out of range", {"--set", 0, key, ""});
-    last[idx] = value;
-  } else {
-    last[parts.back()] = value;
-  }
-}
-
-ConfigMap LoadConfigWithOverrides(const std::string& path,
-                                  const std::vector<std::string>& overrides) {
-  ConfigMap file = ConfigMap::LoadFile(path);
-  if (overrides.empty()) return file;
-  YAML::Node root = YAML::Clone(file.node());
-  for (const auto& o : overrides) ApplyOverride(root, o);
-  return ConfigMap(root, path, "");
-}
-
 RigSpec ParseRigSpec(const ConfigMap& m) {
   RigSpec rig;
   rig.width = static_cast<int>(m.GetInt("width", rig.width));

@@ -14,15 +14,6 @@
 
 namespace thirdeye::render {
 
-// Applies one "dotted.key=value" override (the value is parsed as YAML, so
-// lists like [1, 2] work; numeric components index into lists). Throws
-// InputError for a malformed assignment.
-void ApplyOverride(YAML::Node root, const std::string& assignment);
-
-// Loads a YAML file and applies the overrides in order.
-ConfigMap LoadConfigWithOverrides(const std::string& path,
-                                  const std::vector<std::string>& overrides);
-
 // The whole render configuration; builds the scene (room, windows, doors,
 // objects, procedural placement from the seed, lights).
 RenderConfig ParseRenderConfig(const ConfigMap& root);

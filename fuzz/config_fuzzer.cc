@@ -1,0 +1,71 @@
+// ConfigMap: YAML parsing and every typed accessor on every key, recursively.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "fuzz_util.h"
+#include "thirdeye/core/error.h"
+#include "thirdeye/io/yaml_config.h"
+
+namespace {
+
+using thirdeye::ConfigMap;
+using thirdeye::InputError;
+
+template <typename F>
+void Try(F&& f) {
+  try {
+    f();
+  } catch (const InputError&) {
+  }
+}
+
+void Exercise(const ConfigMap& map, int depth) {
+  std::vector<std::string> keys;
+  Try([&] { keys = map.Keys(); });
+  for (const std::string& key : keys) {
+    Try([&] { (void)map.GetString(key); });
+    Try([&] { (void)map.GetDouble(key); });
+    Try([&] { (void)map.GetInt(key); });
+    Try([&] { (void)map.GetBool(key); });
+    Try([&] { (void)map.GetDoubles(key); });
+    Try([&] { (void)map.GetDoubles(key, 3); });
+    Try([&] { (void)map.GetStrings(key); });
+    Try([&] { (void)map.Where(key).ToString(); });
+    if (depth < 8) {
+      Try([&] { Exercise(map.GetMap(key), depth + 1); });
+      Try([&] {
+        for (const ConfigMap& item : map.GetMapList(key)) Exercise(item, depth + 1);
+      });
+    }
+  }
+  Try([&] { map.RejectUnknownKeys(); });
+  Try([&] { (void)map.GetDouble("absent", 1.0); });
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // The YAML text, then (after a "#@@" line) --set overrides, one per line.
+  const auto parts = thirdeye::fuzz::SplitParts(data, size, 2);
+  const std::string text(parts[0]);
+  Try([&] {
+    const ConfigMap root = ConfigMap::LoadString(text, "fuzz.yaml");
+    Exercise(root, 0);
+  });
+  Try([&] {
+    YAML::Node root = YAML::Clone(ConfigMap::LoadString(text, "fuzz.yaml").node());
+    std::string_view rest = parts[1];
+    while (!rest.empty()) {
+      const size_t eol = std::min(rest.find('\n'), rest.size());
+      thirdeye::ApplyOverride(root, std::string(rest.substr(0, eol)));
+      rest.remove_prefix(std::min(eol + 1, rest.size()));
+    }
+    Exercise(ConfigMap(root, "fuzz.yaml", ""), 0);
+  });
+  // A fresh map rejects every key it holds as unknown.
+  Try([&] { ConfigMap::LoadString(text, "fuzz.yaml").RejectUnknownKeys(); });
+  return 0;
+}

@@ -1,0 +1,35 @@
+thirdeye_rig: 1
+cameras:
+  left:
+    width: 64
+    height: 48
+    fx: 40.5
+    fy: 40.5
+    cx: 31.5
+    cy: 23.5
+    distortion_model: opencv5
+    distortion: [-0.1, 0.01, 0.001, -0.002, 0]
+    cam_from_rig: {R: [1, 0, 0, 0, 1, 0, 0, 0, 1], t: [0, 0, 0]}
+    rms_px: 0.2
+    stddev: [0.5, 0.5, 0.3, 0.3]
+  right:
+    width: 64
+    height: 48
+    fx: 40
+    cx: 32.0
+    cy: 24.0
+    distortion_model: rational8
+    distortion: [0, 0, 0, 0, 0, 0, 0, 0]
+    cam_from_rig: {R: [0.99500416527802582, 0, 0.099833416646828155, 0, 1, 0, -0.099833416646828155, 0, 0.99500416527802582], t: [-0.1, 0, 0]}
+  third:
+    width: 64
+    height: 48
+    fx: 40
+    cx: 32.0
+    cy: 24.0
+triplet:
+  cameras: [left, right, third]
+  rectified: {width: 64, height: 48, fx: 40, fy: 40, cx: 32.0, cy: 24.0}
+  baseline_m: 0.1
+  third: {width: 64, height: 48, fx: 40, cx: 32.0, cy: 24.0, distortion_model: none}
+  third_from_left: {R: [1, 0, 0, 0, 1, 0, 0, 0, 1], t: [-0.2, 0, 0]}

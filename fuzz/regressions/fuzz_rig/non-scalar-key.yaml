@@ -1,0 +1,3 @@
+thirdeye_rig: 1
+cameras:
+  [left, right]: {width: 8}

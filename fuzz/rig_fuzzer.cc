@@ -1,0 +1,28 @@
+// rig.yaml: ParseRig on any text; a rig that parses must survive a write and
+// read-back unchanged in structure (the writer emits what the reader accepts).
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "fuzz_util.h"
+#include "thirdeye/core/error.h"
+#include "thirdeye/io/rig_io.h"
+#include "thirdeye/io/yaml_config.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  thirdeye::Rig rig;
+  try {
+    rig = thirdeye::ParseRig(thirdeye::ConfigMap::LoadString(text, "rig.yaml"));
+  } catch (const thirdeye::InputError&) {
+    return 0;
+  }
+  const std::string yaml = thirdeye::RigToYaml(rig);
+  const thirdeye::Rig again =
+      thirdeye::ParseRig(thirdeye::ConfigMap::LoadString(yaml, "rig.yaml (written)"));
+  if (again.cameras.size() != rig.cameras.size() ||
+      again.triplet.has_value() != rig.triplet.has_value())
+    std::abort();
+  return 0;
+}

@@ -1,0 +1,57 @@
+// The triplet-directory reader: the input stands for rig.yaml, frame.yaml and
+// gt/disparity_left.pfm (parts split at "#@@" lines) of a directory whose
+// images are fixed and valid, so the fuzzer explores the metadata paths.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "fuzz_util.h"
+#include "thirdeye/core/error.h"
+#include "thirdeye/io/image_io.h"
+#include "thirdeye/io/triplet.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kWidth = 32, kHeight = 16;
+
+fs::path MakeDirectory() {
+  const fs::path dir = thirdeye::fuzz::ScratchDir() / "triplet";
+  const fs::path frame = dir / "frames" / "000000";
+  fs::create_directories(frame / "gt");
+  cv::Mat image(kHeight, kWidth, CV_8UC3);
+  cv::randu(image, 0, 255);
+  thirdeye::WriteImage((frame / "left.png").string(), image);
+  thirdeye::WriteImage((frame / "right.png").string(), image);
+  thirdeye::WriteImage((frame / "third.png").string(), image);
+  return dir;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const fs::path dir = MakeDirectory();
+  const fs::path frame = dir / "frames" / "000000";
+  const auto parts = thirdeye::fuzz::SplitParts(data, size, 3);
+  thirdeye::fuzz::WriteBytes(dir / "rig.yaml", parts[0]);
+  // An absent part leaves the optional file out, so both paths are explored.
+  const auto put_optional = [](const fs::path& path, std::string_view bytes) {
+    if (bytes.empty())
+      fs::remove(path);
+    else
+      thirdeye::fuzz::WriteBytes(path, bytes);
+  };
+  put_optional(frame / "frame.yaml", parts[1]);
+  put_optional(frame / "gt" / "disparity_left.pfm", parts[2]);
+  try {
+    const auto source = thirdeye::OpenTripletDirectory(dir.string());
+    for (size_t i = 0; i < source->NumFrames(); ++i) {
+      const thirdeye::TripletFrame f = source->LoadFrame(i);
+      if (f.max_disparity < f.min_disparity || f.left.empty()) __builtin_trap();
+    }
+  } catch (const thirdeye::InputError&) {
+  }
+  return 0;
+}

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Copies the report of a finished run into results/<name>/ for the repository:
+# plan, job records and run metadata (so `thirdeye report results/<name>`
+# regenerates every table), the tables, plots, index.html and the example
+# images, but not the rendered frames, disparity maps or logs.
+#   scripts/publish-results.sh out/quick results/quick
+set -euo pipefail
+src=${1:?usage: publish-results.sh RUN_DIR DEST}
+dest=${2:?usage: publish-results.sh RUN_DIR DEST}
+[ -f "$src/plan.json" ] || { echo "error: $src is not a run directory (no plan.json)" >&2; exit 1; }
+rm -rf "$dest"
+mkdir -p "$dest"
+for item in plan.json jobs runs plots examples index.html summary.json frames.csv timing.csv \
+            failures.md table1.md table1.csv table1.tex ground_truth.md ground_truth.csv \
+            validation.md validation.csv variants.md variants.csv; do
+  [ -e "$src/$item" ] && cp -r "$src/$item" "$dest/"
+done
+du -sh "$dest"

@@ -1,0 +1,95 @@
+// Calibration of checkerboard captures from the renderer, in process: the
+// corners carry the renderer's antialiasing, sensor noise and vignetting
+// rather than Gaussian noise added to exact projections. A reduced capture
+// set (half resolution, no supersampling) keeps the test fast; the full
+// configs/render/calibration.yaml set is measured by bench/calib_compare.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+
+#include "thirdeye/calib/calibrate.h"
+#include "thirdeye/calib/compare.h"
+#include "thirdeye/calib/detect.h"
+#include "thirdeye/io/yaml_config.h"
+#include "thirdeye/renderer/calibration_captures.h"
+
+namespace thirdeye::calib {
+namespace {
+
+// The calibration config's rig at half resolution (the pixel grid scaled
+// about pixel centres), rendered with one sample per pixel.
+render::CalibrationCaptureConfig ReducedConfig(int captures) {
+  render::CalibrationCaptureConfig config = render::ParseCalibrationConfig(
+      LoadConfigWithOverrides(THIRDEYE_SOURCE_DIR "/configs/render/calibration.yaml", {}));
+  for (RigCamera& rc : config.rig.cameras) {
+    Camera& cam = rc.camera;
+    cam.width /= 2;
+    cam.height /= 2;
+    cam.fx /= 2;
+    cam.fy /= 2;
+    cam.cx = (cam.cx + 0.5) / 2 - 0.5;
+    cam.cy = (cam.cy + 0.5) / 2 - 0.5;
+  }
+  config.captures = captures;
+  config.supersample = 1;
+  return config;
+}
+
+TEST(RenderedCaptures, CalibrationRecoversTheRenderedRig) {
+  const render::CalibrationCaptureConfig config = ReducedConfig(16);
+  const std::vector<Rigid3d> poses = render::CalibrationBoardPoses(config);
+  CalibrationData data;
+  data.board.cols = config.corner_cols;
+  data.board.rows = config.corner_rows;
+  data.board.square_m = config.square_m;
+  for (const RigCamera& rc : config.rig.cameras) {
+    data.AddCamera(rc.name, {rc.camera.width, rc.camera.height});
+  }
+  for (size_t k = 0; k < poses.size(); ++k) {
+    for (int c = 0; c < data.NumCameras(); ++c) {
+      const cv::Mat image =
+          render::RenderBoardCapture(config, config.rig.cameras[c], poses[k], static_cast<int>(k));
+      const Detection d = DetectBoard(image, data.board, {});
+      if (d.found) data.Add(c, std::to_string(k), d.points);
+    }
+  }
+  const CalibrationResult res = CalibrateRig(data, {});
+  ASSERT_TRUE(res.covariance_ok) << res.covariance_message;
+  const std::vector<CameraErrors> errors = CompareRigs(res.ToRig(), config.rig);
+  const double baseline = config.rig.cameras[1].cam_from_rig.CenterInA().norm();
+  for (size_t c = 0; c < errors.size(); ++c) {
+    const CameraErrors& e = errors[c];
+    const CameraResult& cr = res.cameras[c];
+    const Camera& truth = config.rig.cameras[c].camera;
+    SCOPED_TRACE(e.name);
+    std::printf(
+        "%s: rms %.3f px, fx %+.4f %%, fy %+.4f %%, cx %+.3f px, cy %+.3f px, rotation %.4f deg, "
+        "centre %.2f mm\n",
+        e.name.c_str(), cr.rms_px, 100 * e.fx_rel, 100 * e.fy_rel, e.cx_px, e.cy_px, e.rotation_deg,
+        1e3 * e.center_m);
+    EXPECT_LT(cr.rms_px, 0.3);
+    // Consistent with the reported uncertainty (4 sigma: the detector's error
+    // on rendered corners is not Gaussian noise; bench/calib_compare measures
+    // a small systematic radial component) ...
+    EXPECT_LE(std::abs(e.fx_rel * truth.fx), 4 * cr.stddev[0]);
+    EXPECT_LE(std::abs(e.fy_rel * truth.fy), 4 * cr.stddev[1]);
+    EXPECT_LE(std::abs(e.cx_px), 4 * cr.stddev[2]);
+    EXPECT_LE(std::abs(e.cy_px), 4 * cr.stddev[3]);
+    // ... and bounded in absolute terms for this reduced set (16 captures at
+    // 400x300; the full set is about 4x tighter).
+    EXPECT_LT(std::abs(e.fx_rel), 5e-3);
+    EXPECT_LT(std::abs(e.fy_rel), 5e-3);
+    EXPECT_LT(std::hypot(e.cx_px, e.cy_px), 2.5);
+    if (c == 0) continue;
+    const double rotation_sigma_deg =
+        Eigen::Vector3d(cr.stddev[9], cr.stddev[10], cr.stddev[11]).norm() * 180 / M_PI;
+    EXPECT_LE(e.rotation_deg, 4 * rotation_sigma_deg);
+    EXPECT_LT(e.rotation_deg, 0.3);
+    EXPECT_LT(e.center_m, 0.01 * baseline);
+  }
+}
+
+}  // namespace
+}  // namespace thirdeye::calib

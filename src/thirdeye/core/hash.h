@@ -1,0 +1,27 @@
+// A stable 64-bit content hash (FNV-1a) for cache keys: the same bytes give the
+// same key on every machine and build, unlike std::hash.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace thirdeye {
+
+inline uint64_t Fnv1a64(std::string_view bytes, uint64_t h = 0xcbf29ce484222325ull) {
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+// 16 lower-case hex digits.
+inline std::string HashHex(std::string_view bytes) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(Fnv1a64(bytes)));
+  return buf;
+}
+
+}  // namespace thirdeye

@@ -1,0 +1,324 @@
+#include "thirdeye/experiments/config.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+
+#include "thirdeye/eval/prediction_error.h"
+#include "thirdeye/io/yaml_config.h"
+#include "thirdeye/matchers/registry.h"
+
+namespace fs = std::filesystem;
+
+namespace thirdeye::experiments {
+
+std::string ToString(SourceKind kind) {
+  switch (kind) {
+    case SourceKind::kRender:
+      return "render";
+    case SourceKind::kSynthetic:
+      return "synthetic";
+    case SourceKind::kTripletDir:
+      return "triplet_dir";
+    case SourceKind::kTsukuba:
+      return "tsukuba";
+    case SourceKind::kBooks2005:
+      return "books2005";
+  }
+  return "?";
+}
+
+namespace {
+
+bool IsName(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s)
+    if (!(std::islower(static_cast<unsigned char>(c)) ||
+          std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '_'))
+      return false;
+  return true;
+}
+
+// The message of an error from a parameter set, naming the parameter.
+std::string WithParamName(const InputError& e) {
+  const std::string& key = e.location().key;
+  return key.empty() ? e.message() : "parameter '" + key + "': " + e.message();
+}
+
+// A flat mapping of scalars as key=value text (matcher and metric parameters).
+std::map<std::string, std::string> ScalarMap(const ConfigMap& map) {
+  std::map<std::string, std::string> out;
+  for (const auto& key : map.Keys()) {
+    const YAML::Node node = map.GetNode(key);
+    if (!node.IsScalar()) map.Fail(key, "must be a single value");
+    out[key] = node.Scalar();
+  }
+  return out;
+}
+
+std::string ResolveDataRoot(const ConfigMap& root, const LoadOptions& options,
+                            const fs::path& config_dir) {
+  const std::string from_config = root.GetString("data_root", "");  // read even when overridden
+  if (!options.data_root.empty()) return fs::absolute(options.data_root).lexically_normal();
+  if (const char* env = std::getenv("THIRDEYE_DATA"); env && *env)
+    return fs::absolute(env).lexically_normal();
+  if (!from_config.empty()) return (config_dir / from_config).lexically_normal().string();
+  return "";
+}
+
+SourceKind ParseSourceKind(const ConfigMap& c) {
+  const std::string s = c.GetString("source", c.Has("render") ? "render" : "");
+  if (s == "render") return SourceKind::kRender;
+  if (s == "synthetic") return SourceKind::kSynthetic;
+  if (s == "triplet_dir") return SourceKind::kTripletDir;
+  if (s == "tsukuba") return SourceKind::kTsukuba;
+  if (s == "books2005") return SourceKind::kBooks2005;
+  if (s.empty()) c.Fail("source", "a case needs `render: FILE` or `source: KIND`");
+  c.Fail("source", "unknown source '" + s +
+                       "'; accepted: render, synthetic, triplet_dir, tsukuba, books2005");
+}
+
+CaseSpec ParseCase(const ConfigMap& c, const fs::path& config_dir, const std::string& data_root) {
+  CaseSpec spec;
+  spec.where = c.Where();
+  spec.name = c.GetString("name");
+  if (!IsName(spec.name))
+    c.Fail("name", "case names are lower-case letters, digits, '-' and '_' (at most 64)");
+  spec.kind = ParseSourceKind(c);
+  spec.lighting = c.GetString("lighting", spec.name);
+  spec.frames = static_cast<int>(c.GetInt("frames", -1));
+  if (spec.frames == 0 || spec.frames < -1) c.Fail("frames", "must be >= 1");
+
+  // A directory either relative to the config file (`path`) or to the data root (`data`).
+  auto directory = [&]() {
+    if (c.Has("path") == c.Has("data"))
+      c.Fail(c.Has("path") ? "data" : "path",
+             "give exactly one of `path` (relative to the config) or `data` (relative to the "
+             "data root)");
+    fs::path p;
+    if (c.Has("data")) {
+      spec.path_as_written = "data:" + c.GetString("data");
+      if (data_root.empty())
+        c.Fail("data",
+               "needs the data root: pass --data DIR, set THIRDEYE_DATA or the config's data_root");
+      p = fs::path(data_root) / c.GetString("data");
+    } else {
+      spec.path_as_written = c.GetString("path");
+      p = config_dir / spec.path_as_written;
+    }
+    p = p.lexically_normal();
+    if (!fs::is_directory(p))
+      c.Fail(c.Has("data") ? "data" : "path", "no such directory: " + p.string());
+    spec.path = p.string();
+  };
+
+  switch (spec.kind) {
+    case SourceKind::kRender: {
+      const fs::path file = (config_dir / c.GetString("render")).lexically_normal();
+      if (!fs::is_regular_file(file)) c.Fail("render", "no such render config: " + file.string());
+      spec.render_config = file.string();
+      if (c.Has("set")) spec.overrides = c.GetStrings("set");
+      if (c.Has("parts")) {
+        std::set<std::string> part_names;
+        for (const ConfigMap& p : c.GetMapList("parts")) {
+          RenderPart part;
+          part.name = p.GetString("name");
+          if (!IsName(part.name)) p.Fail("name", "lower-case letters, digits, '-' and '_'");
+          if (!part_names.insert(part.name).second) p.Fail("name", "part appears twice");
+          if (p.Has("set")) part.overrides = p.GetStrings("set");
+          part.frames = static_cast<int>(p.GetInt("frames", -1));
+          if (part.frames == 0 || part.frames < -1) p.Fail("frames", "must be >= 1");
+          p.RejectUnknownKeys();
+          spec.parts.push_back(std::move(part));
+        }
+        if (spec.parts.empty()) c.Fail("parts", "must list at least one part");
+        if (spec.frames > 0) c.Fail("frames", "give frames per part when a case has parts");
+      } else {
+        spec.parts.push_back({"", {}, spec.frames});
+      }
+      break;
+    }
+    case SourceKind::kSynthetic:
+      spec.width = static_cast<int>(c.GetInt("width", spec.width));
+      spec.height = static_cast<int>(c.GetInt("height", spec.height));
+      spec.noise = c.GetDouble("noise", spec.noise);
+      if (spec.width < 32 || spec.height < 32) c.Fail("width", "width and height must be >= 32");
+      if (!(spec.noise >= 0)) c.Fail("noise", "must be >= 0");
+      if (spec.frames < 0) spec.frames = 3;
+      break;
+    case SourceKind::kTripletDir:
+      directory();
+      break;
+    case SourceKind::kTsukuba:
+    case SourceKind::kBooks2005: {
+      directory();
+      const std::set<std::string> accepted =
+          spec.kind == SourceKind::kTsukuba
+              ? std::set<std::string>{"ref", "right", "third"}
+              : std::set<std::string>{"pair", "third_view", "third_dir"};
+      if (c.Has("views")) {
+        for (const ConfigMap& v : c.GetMapList("views")) {
+          ViewSelection sel;
+          sel.values = ScalarMap(v);
+          for (const auto& [k, value] : sel.values)
+            if (!accepted.count(k)) {
+              std::string list;
+              for (const auto& a : accepted) list += (list.empty() ? "" : ", ") + a;
+              v.Fail(k, "unknown view key; accepted: " + list);
+            }
+          spec.views.push_back(sel);
+        }
+      } else {
+        spec.views.push_back({});  // the source's default selection
+      }
+      if (spec.views.empty()) c.Fail("views", "must list at least one view selection");
+      break;
+    }
+  }
+  c.RejectUnknownKeys();
+  return spec;
+}
+
+std::vector<MatcherEntry> ParseMatchers(const ConfigMap& root) {
+  const auto& registry = MatcherRegistry::Global();
+  std::vector<MatcherEntry> out;
+  const YAML::Node node = root.GetNode("matchers");
+  if (node.IsScalar()) {
+    if (node.Scalar() != "all") root.Fail("matchers", "must be `all` or a list of matchers");
+    for (const auto& name : registry.Names()) out.push_back({name, name, {}});
+    return out;
+  }
+  if (!node.IsSequence() || node.size() == 0)
+    root.Fail("matchers", "must be `all` or a non-empty list of matchers");
+  std::set<std::string> labels;
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string key = "matchers." + std::to_string(i);
+    MatcherEntry e;
+    InputLocation where{root.file(), node[i].Mark().line + 1, key, ""};
+    if (node[i].IsScalar()) {
+      e.name = e.label = node[i].Scalar();
+    } else if (node[i].IsMap()) {
+      ConfigMap m(node[i], root.file(), key);
+      e.name = m.GetString("name");
+      e.label = m.GetString("label", e.name);
+      if (auto p = m.GetOptionalMap("params")) e.params = ScalarMap(*p);
+      m.RejectUnknownKeys();
+    } else {
+      throw InputError("a matcher is a name or {name, label, params}", where);
+    }
+    if (!registry.Has(e.name)) {
+      std::string known;
+      for (const auto& n : registry.Names()) known += (known.empty() ? "" : ", ") + n;
+      throw InputError("unknown matcher '" + e.name + "'; registered: " + known, where);
+    }
+    if (!IsName(e.label))
+      throw InputError("label '" + e.label + "' must be lower-case letters, digits, '-', '_'",
+                       where);
+    if (!labels.insert(e.label).second)
+      throw InputError("label '" + e.label + "' appears twice; give one a `label:`", where);
+    try {
+      registry.Create(e.name, e.params);  // validates names, values and their combination
+    } catch (const InputError& err) {
+      throw InputError(WithParamName(err), where);
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+// Checks a prediction-error option set (unknown keys, values, combinations).
+void CheckPredictionErrorOptions(const std::map<std::string, std::string>& values,
+                                 const ConfigMap& where, const std::string& key) {
+  try {
+    ParamSet params(PredictionErrorOptions::Specs());
+    for (const auto& [k, v] : values) params.Set(k, v, "the prediction error");
+    PredictionErrorOptions::FromParams(params);
+  } catch (const InputError& e) {
+    where.Fail(key, WithParamName(e));
+  }
+}
+
+EvaluationSpec ParseEvaluation(const ConfigMap& root) {
+  EvaluationSpec spec;
+  const auto e = root.GetOptionalMap("evaluation");
+  if (!e) return spec;
+  if (auto pe = e->GetOptionalMap("prediction_error")) {
+    spec.prediction_error = ScalarMap(*pe);
+    CheckPredictionErrorOptions(spec.prediction_error, *e, "prediction_error");
+  }
+  if (auto variants = e->GetOptionalMap("variants")) {
+    for (const auto& name : variants->Keys()) {
+      if (!IsName(name) || name == "primary")
+        variants->Fail(name, "variant names are lower-case words other than 'primary'");
+      spec.variants[name] = ScalarMap(variants->GetMap(name));
+      CheckPredictionErrorOptions(spec.variants[name], *variants, name);
+    }
+  }
+  spec.fill_holes = e->GetBool("fill_holes", spec.fill_holes);
+  e->RejectUnknownKeys();
+  return spec;
+}
+
+RunnerSpec ParseRunner(const ConfigMap& root) {
+  RunnerSpec spec;
+  const auto r = root.GetOptionalMap("runner");
+  if (!r) return spec;
+  spec.jobs = static_cast<int>(r->GetInt("jobs", spec.jobs));
+  spec.threads_per_job = static_cast<int>(r->GetInt("threads_per_job", spec.threads_per_job));
+  spec.time_limit_s = r->GetDouble("time_limit_s", spec.time_limit_s);
+  spec.memory_limit_mb = r->GetInt("memory_limit_mb", spec.memory_limit_mb);
+  if (spec.jobs < 0 || spec.jobs > 1024) r->Fail("jobs", "must be in [0, 1024] (0 = all cores)");
+  if (spec.threads_per_job < 0 || spec.threads_per_job > 1024)
+    r->Fail("threads_per_job", "must be in [0, 1024] (0 = all cores)");
+  if (!(spec.time_limit_s > 0)) r->Fail("time_limit_s", "must be > 0");
+  if (spec.memory_limit_mb < 0) r->Fail("memory_limit_mb", "must be >= 0 (0 = no limit)");
+  r->RejectUnknownKeys();
+  return spec;
+}
+
+OutputSpec ParseOutputs(const ConfigMap& root) {
+  OutputSpec spec;
+  const auto o = root.GetOptionalMap("outputs");
+  if (!o) return spec;
+  spec.disparities = o->GetBool("disparities", spec.disparities);
+  spec.example_frames = static_cast<int>(o->GetInt("example_frames", spec.example_frames));
+  spec.plots = o->GetBool("plots", spec.plots);
+  if (spec.example_frames < 0) o->Fail("example_frames", "must be >= 0");
+  o->RejectUnknownKeys();
+  return spec;
+}
+
+}  // namespace
+
+ExperimentConfig LoadExperimentConfig(const std::string& path, const LoadOptions& options) {
+  if (!fs::is_regular_file(path)) throw InputError("no such experiment config", {path, 0, "", ""});
+  const ConfigMap root = LoadConfigWithOverrides(path, options.overrides);
+  const int64_t version = root.GetInt("thirdeye_experiment");
+  if (version != 1)
+    root.Fail("thirdeye_experiment", "this thirdeye reads version 1 experiment configs");
+  ExperimentConfig config;
+  config.file = fs::absolute(path).lexically_normal().string();
+  const fs::path config_dir = fs::path(config.file).parent_path();
+  config.name = root.GetString("name");
+  if (!IsName(config.name)) root.Fail("name", "lower-case letters, digits, '-' and '_'");
+  config.description = root.GetString("description", "");
+  const int64_t seed = root.GetInt("seed", 1);
+  if (seed < 0) root.Fail("seed", "must be >= 0");
+  config.seed = static_cast<uint64_t>(seed);
+  config.data_root = ResolveDataRoot(root, options, config_dir);
+  std::set<std::string> names;
+  for (const ConfigMap& c : root.GetMapList("cases")) {
+    CaseSpec spec = ParseCase(c, config_dir, config.data_root);
+    if (!names.insert(spec.name).second) c.Fail("name", "case '" + spec.name + "' appears twice");
+    config.cases.push_back(std::move(spec));
+  }
+  if (config.cases.empty()) root.Fail("cases", "must list at least one case");
+  config.matchers = ParseMatchers(root);
+  config.evaluation = ParseEvaluation(root);
+  config.runner = ParseRunner(root);
+  config.outputs = ParseOutputs(root);
+  root.RejectUnknownKeys();
+  return config;
+}
+
+}  // namespace thirdeye::experiments

@@ -1,0 +1,112 @@
+// Experiment configs (configs/*.yaml): which lighting cases, which matchers,
+// how they are scored, how the run is executed. Every key is read through
+// ConfigMap, so a misspelled key is an error naming file, line and the
+// accepted keys. The schema is documented in docs/experiments.md.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "thirdeye/core/error.h"
+
+namespace thirdeye::experiments {
+
+// Where the frames of a case come from.
+enum class SourceKind {
+  kRender,      // rendered from a render config (configs/render/*.yaml)
+  kSynthetic,   // the analytic scene of io/synthetic.h (no renderer needed)
+  kTripletDir,  // a thirdeye triplet directory
+  kTsukuba,     // Middlebury 2001 Tsukuba, one frame per view selection
+  kBooks2005,   // Middlebury 2005 Books, one frame per exposure/illumination selection
+};
+std::string ToString(SourceKind kind);
+
+// One frame of a Middlebury case: the view selection, as key=value text
+// (tsukuba: ref, right, third; books2005: pair, third_view, third_dir).
+struct ViewSelection {
+  std::map<std::string, std::string> values;
+};
+
+// A rendered case may be made of parts, each the render config with its own
+// overrides and frame count (daylight: morning, noon, evening; sunny, cloudy).
+struct RenderPart {
+  std::string name;  // "" for a case without parts
+  std::vector<std::string> overrides;
+  int frames = -1;  // -1 = the render config's count
+};
+
+struct CaseSpec {
+  std::string name;  // [a-z0-9_-]+, unique
+  SourceKind kind = SourceKind::kRender;
+  std::string lighting;  // fluorescent / incandescent / daylight / ... (for tables)
+  // kRender: the render config (absolute); `set` overrides for all parts.
+  std::string render_config;
+  std::vector<std::string> overrides;
+  std::vector<RenderPart> parts;  // at least one
+  // kTripletDir / Middlebury: the directory (absolute) and how it was written
+  // (data-root-relative paths keep cache keys independent of the machine).
+  std::string path;
+  std::string path_as_written;
+  std::vector<ViewSelection> views;
+  // kSynthetic options.
+  int width = 320, height = 240;
+  double noise = 1.0;
+  // Frames: -1 = all (render: the config's count).
+  int frames = -1;
+  InputLocation where;
+};
+
+struct MatcherEntry {
+  std::string label;                          // unique column name in the tables ("sad", "sad-w5")
+  std::string name;                           // registered matcher
+  std::map<std::string, std::string> params;  // overrides of the defaults
+};
+
+struct EvaluationSpec {
+  // Prediction-error options as key=value (PredictionErrorOptions::Specs()).
+  std::map<std::string, std::string> prediction_error;
+  // Further named variants scored beside the primary one.
+  std::map<std::string, std::map<std::string, std::string>> variants;
+  bool fill_holes = true;  // fill holes by background before ground-truth scoring
+};
+
+struct RunnerSpec {
+  int jobs = 0;             // concurrent jobs (0 = hardware threads)
+  int threads_per_job = 1;  // threads inside a job
+  double time_limit_s = 1800;
+  int64_t memory_limit_mb = 0;  // address-space limit per job (0 = none)
+};
+
+struct OutputSpec {
+  bool disparities = true;  // keep each job's disparity map
+  int example_frames = 1;   // frames per case with synthesized views and error maps
+  bool plots = true;
+};
+
+struct ExperimentConfig {
+  std::string file;  // the config file (absolute)
+  std::string name;
+  std::string description;
+  uint64_t seed = 1;
+  std::string data_root;  // resolved; "" when no case needs it
+  std::vector<CaseSpec> cases;
+  std::vector<MatcherEntry> matchers;
+  EvaluationSpec evaluation;
+  RunnerSpec runner;
+  OutputSpec outputs;
+};
+
+struct LoadOptions {
+  // --data; else $THIRDEYE_DATA; else the config's data_root (relative to the config).
+  std::string data_root;
+  // --set overrides of the experiment config itself ("runner.jobs=1").
+  std::vector<std::string> overrides;
+};
+
+// Parses and validates an experiment config: unknown keys, unknown matchers
+// or parameters, bad prediction-error options, missing render configs or
+// data directories are InputErrors naming file, line and key.
+ExperimentConfig LoadExperimentConfig(const std::string& path, const LoadOptions& options = {});
+
+}  // namespace thirdeye::experiments

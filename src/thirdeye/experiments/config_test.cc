@@ -1,0 +1,145 @@
+#include "thirdeye/experiments/config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "thirdeye/core/testing.h"
+#include "thirdeye/experiments/test_configs.h"
+#include "thirdeye/matchers/registry.h"
+
+namespace thirdeye::experiments {
+namespace {
+
+using testing::SyntheticExperimentYaml;
+using testing::WriteConfig;
+
+const std::string kConfigs = std::string(THIRDEYE_SOURCE_DIR) + "/configs/";
+
+// The message of the InputError `fn` throws ("" if none).
+template <typename Fn>
+std::string ErrorOf(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ExperimentConfig, ShippedConfigsLoad) {
+  const ExperimentConfig quick = LoadExperimentConfig(kConfigs + "quick.yaml");
+  EXPECT_EQ(quick.name, "quick");
+  ASSERT_EQ(quick.cases.size(), 3u);
+  EXPECT_EQ(quick.cases[0].kind, SourceKind::kRender);
+  EXPECT_EQ(quick.matchers.size(), MatcherRegistry::Global().Names().size());
+  const ExperimentConfig paper = LoadExperimentConfig(kConfigs + "paper.yaml");
+  int frames = 0;
+  for (const auto& c : paper.cases)
+    for (const auto& part : c.parts) frames += part.frames;
+  EXPECT_EQ(frames, 220);  // 100 fluorescent, 60 daylight, 60 incandescent
+}
+
+TEST(ExperimentConfig, ReadsCasesMatchersAndEvaluation) {
+  const std::string dir = thirdeye::testing::TempDir("experiment_config_ok");
+  const ExperimentConfig c =
+      LoadExperimentConfig(WriteConfig(dir, "e.yaml", SyntheticExperimentYaml(4)));
+  ASSERT_EQ(c.cases.size(), 2u);
+  EXPECT_EQ(c.cases[1].noise, 4.0);
+  EXPECT_EQ(c.cases[1].frames, 4);
+  ASSERT_EQ(c.matchers.size(), 2u);
+  EXPECT_EQ(c.matchers[1].label, "ssd-w7");
+  EXPECT_EQ(c.matchers[1].params.at("window"), "7");
+  EXPECT_EQ(c.evaluation.variants.at("paper").at("tolerance"), "10");
+  EXPECT_FALSE(c.outputs.plots);
+  EXPECT_EQ(c.seed, 3u);
+}
+
+TEST(ExperimentConfig, BadInputNamesFileLineAndKey) {
+  const std::string dir = thirdeye::testing::TempDir("experiment_config_bad");
+  const std::string base = SyntheticExperimentYaml();
+  struct Case {
+    std::string yaml, expected;
+  };
+  const Case cases[] = {
+      {base + "colour: blue\n", "unknown key"},
+      {base + "runner: {jobs: -3}\n", "runner.jobs"},
+      {base + "runner: {time_limit_s: 0}\n", "time_limit_s"},
+      {"thirdeye_experiment: 2\nname: x\ncases: []\nmatchers: all\n", "version 1"},
+      {"thirdeye_experiment: 1\nname: x\ncases: []\nmatchers: all\n", "at least one case"},
+      {"thirdeye_experiment: 1\nname: Bad Name\ncases: []\nmatchers: all\n", "name"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n  - {name: a, source: synthetic}\n"
+       "  - {name: a, source: synthetic}\n",
+       "appears twice"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: [sad, frobnicate]\ncases:\n"
+       "  - {name: a, source: synthetic}\n",
+       "unknown matcher 'frobnicate'"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: [{name: sad, params: {windw: 5}}]\ncases:\n"
+       "  - {name: a, source: synthetic}\n",
+       "windw"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: [{name: sad, params: {window: 4}}]\ncases:\n"
+       "  - {name: a, source: synthetic}\n",
+       "window"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n  - {name: a, source: camera}\n",
+       "unknown source 'camera'"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n  - {name: a, render: nope.yaml}\n",
+       "no such render config"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n"
+       "  - {name: a, source: triplet_dir, path: nowhere}\n",
+       "no such directory"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n  - {name: a, source: synthetic}\n"
+       "evaluation: {prediction_error: {comparison: psnr}}\n",
+       "comparison"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n  - {name: a, source: synthetic}\n"
+       "evaluation: {variants: {primary: {}}}\n",
+       "primary"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases: [\n", "e.yaml"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = WriteConfig(dir, "e.yaml", c.yaml);
+    const std::string error = ErrorOf([&] { LoadExperimentConfig(path); });
+    EXPECT_NE(error.find(c.expected), std::string::npos) << "config:\n"
+                                                         << c.yaml << "\nerror: " << error;
+    EXPECT_NE(error.find("e.yaml"), std::string::npos) << error;
+  }
+  // The unknown-key message lists what is accepted, and the line.
+  const std::string error =
+      ErrorOf([&] { LoadExperimentConfig(WriteConfig(dir, "e.yaml", base + "colour: blue\n")); });
+  EXPECT_NE(error.find("matchers"), std::string::npos) << error;
+  EXPECT_EQ(
+      ErrorOf([] { LoadExperimentConfig("/nonexistent/e.yaml"); }).find("/nonexistent/e.yaml"), 0u);
+}
+
+TEST(ExperimentConfig, RealCasesNeedTheDataRoot) {
+  const std::string dir = thirdeye::testing::TempDir("experiment_config_data");
+  const std::string path =
+      WriteConfig(dir, "e.yaml",
+                  "thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n"
+                  "  - {name: t, source: tsukuba, data: middlebury/2001/tsukuba}\n");
+  const char* saved = std::getenv("THIRDEYE_DATA");
+  const std::string saved_value = saved ? saved : "";
+  unsetenv("THIRDEYE_DATA");
+  const std::string error = ErrorOf([&] { LoadExperimentConfig(path); });
+  EXPECT_NE(error.find("--data"), std::string::npos) << error;
+  // An explicit root wins; a wrong one names the directory it looked for.
+  LoadOptions o;
+  o.data_root = dir;
+  const std::string missing = ErrorOf([&] { LoadExperimentConfig(path, o); });
+  EXPECT_NE(missing.find(dir + "/middlebury/2001/tsukuba"), std::string::npos) << missing;
+  if (saved) setenv("THIRDEYE_DATA", saved_value.c_str(), 1);
+}
+
+TEST(ExperimentConfig, OverridesApplyBeforeValidation) {
+  const std::string dir = thirdeye::testing::TempDir("experiment_config_set");
+  const std::string path = WriteConfig(dir, "e.yaml", SyntheticExperimentYaml());
+  LoadOptions o;
+  o.overrides = {"runner.jobs=1", "cases.0.frames=5"};
+  const ExperimentConfig c = LoadExperimentConfig(path, o);
+  EXPECT_EQ(c.runner.jobs, 1);
+  EXPECT_EQ(c.cases[0].frames, 5);
+  o.overrides = {"runner.job=1"};
+  EXPECT_NE(ErrorOf([&] { LoadExperimentConfig(path, o); }).find("runner.job"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace thirdeye::experiments

@@ -1,0 +1,162 @@
+// The runner in-process (no worker processes) and the report built from its
+// records: resuming, recomputing what changed, and tables that follow from
+// the records.
+#include "thirdeye/experiments/report.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "thirdeye/core/progress.h"
+#include "thirdeye/core/testing.h"
+#include "thirdeye/experiments/job.h"
+#include "thirdeye/experiments/runner.h"
+#include "thirdeye/experiments/test_configs.h"
+
+namespace fs = std::filesystem;
+
+namespace thirdeye::experiments {
+namespace {
+
+using testing::SyntheticExperimentYaml;
+using testing::WriteConfig;
+
+std::string Slurp(const fs::path& p) { return thirdeye::testing::ReadFileText(p.string()); }
+
+class ExperimentRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Progress::SetEnabled(false);
+    dir_ =
+        thirdeye::testing::TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    config_ = LoadExperimentConfig(WriteConfig(dir_, "e.yaml", SyntheticExperimentYaml(3)));
+  }
+  RunSummary Run(const std::string& out, bool retry_failed = false) {
+    RunOptions o;
+    o.out_dir = out;
+    o.retry_failed = retry_failed;
+    return RunExperiment(config_, o);
+  }
+  std::string dir_;
+  ExperimentConfig config_;
+};
+
+TEST_F(ExperimentRun, RunsEveryJobOnceAndResumes) {
+  const std::string out = dir_ + "/run";
+  const RunSummary first = Run(out);
+  EXPECT_EQ(first.planned_jobs, 12);
+  EXPECT_EQ(first.ran, 12);
+  EXPECT_EQ(first.failed, 0);
+  const RunSummary again = Run(out);
+  EXPECT_EQ(again.ran, 0);
+  EXPECT_EQ(again.already_done, 12);
+
+  // A lost record and a corrupt one are run again; nothing else is.
+  const nlohmann::json plan = ReadPlanJson(out);
+  fs::remove(RecordPath(out, plan.at("jobs").at(2)));
+  std::ofstream(RecordPath(out, plan.at("jobs").at(5))) << "{\"schema\": \"thirdeye_jo";
+  EXPECT_EQ(Run(out).ran, 2);
+}
+
+TEST_F(ExperimentRun, TablesFollowFromTheRecords) {
+  const std::string out = dir_ + "/run";
+  Run(out);
+  ReportOptions ro;
+  ro.plots = false;
+  const ReportSummary s = WriteReport({out}, ro);
+  EXPECT_EQ(s.ok, 12);
+  EXPECT_EQ(s.failed + s.missing, 0);
+  // m_N of (plain, sad) is the mean of its three records' N(t).
+  const nlohmann::json plan = ReadPlanJson(out);
+  double sum = 0;
+  for (const auto& job : plan.at("jobs"))
+    if (job.at("case") == "plain" && job.at("matcher") == "sad")
+      sum +=
+          ReadCurrentRecord(out, job).at("prediction_error").at("accurate_percent").get<double>();
+  const std::string csv = Slurp(fs::path(out) / "table1.csv");
+  std::istringstream lines(csv);
+  std::string line;
+  bool found = false;
+  while (std::getline(lines, line))
+    if (line.rfind("plain,plain,sad,", 0) == 0) {
+      found = true;
+      EXPECT_NEAR(std::stod(line.substr(16)), sum / 3, 1e-3) << line;
+    }
+  EXPECT_TRUE(found) << csv;
+  for (const char* f : {"table1.md", "table1.tex", "ground_truth.md", "validation.md",
+                        "variants.md", "frames.csv", "timing.csv", "failures.md", "index.html"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  const std::string md = Slurp(fs::path(out) / "table1.md");
+  for (const char* m : {"sad", "ssd-w7", "plain m_N", "noisy m_N"})
+    EXPECT_NE(md.find(m), std::string::npos) << m << "\n" << md;
+  // Example images of the first frame of each case.
+  EXPECT_TRUE(fs::exists(fs::path(out) / "examples/plain/000000/sad/synthesized.png"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "examples/noisy/000000/left.png"));
+}
+
+TEST_F(ExperimentRun, ShardsInSeparateDirectoriesMergeToTheSameTables) {
+  Run(dir_ + "/whole");
+  for (int i = 1; i <= 3; ++i) {
+    RunOptions o;
+    o.out_dir = dir_ + "/shard" + std::to_string(i);
+    o.shard = ParseShard(std::to_string(i) + "/3");
+    const RunSummary s = RunExperiment(config_, o);
+    EXPECT_EQ(s.ran, 4);  // 6 frames, 2 per shard, 2 matchers each
+  }
+  ReportOptions ro;
+  ro.plots = false;
+  WriteReport({dir_ + "/whole"}, ro);
+  // One shard alone: a partial report that says what is missing.
+  ro.out_dir = dir_ + "/partial";
+  EXPECT_EQ(WriteReport({dir_ + "/shard1"}, ro).missing, 8);
+  ro.out_dir = dir_ + "/merged";
+  const ReportSummary merged =
+      WriteReport({dir_ + "/shard1", dir_ + "/shard2", dir_ + "/shard3"}, ro);
+  EXPECT_EQ(merged.ok, 12);
+  for (const char* f : {"table1.md", "table1.csv", "table1.tex", "ground_truth.csv",
+                        "validation.csv", "frames.csv"})
+    EXPECT_EQ(Slurp(fs::path(dir_) / "whole" / f), Slurp(fs::path(dir_) / "merged" / f)) << f;
+  EXPECT_TRUE(fs::exists(fs::path(dir_) / "merged/examples/noisy/000000/sad/error.png"));
+}
+
+TEST_F(ExperimentRun, ReportRefusesRunsOfDifferentPlans) {
+  Run(dir_ + "/a");
+  LoadOptions lo;
+  lo.overrides = {"evaluation.prediction_error.tolerance=5"};
+  config_ = LoadExperimentConfig(dir_ + "/e.yaml", lo);
+  Run(dir_ + "/b");
+  ReportOptions ro;
+  ro.plots = false;
+  ro.out_dir = dir_ + "/m";
+  try {
+    WriteReport({dir_ + "/a", dir_ + "/b"}, ro);
+    FAIL() << "merged runs of different plans";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir_ + "/b"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(WriteReport({dir_ + "/nothing"}, ro), InputError);
+}
+
+TEST_F(ExperimentRun, FailedJobsAreRecordedAndRetriedOnRequest) {
+  const std::string out = dir_ + "/run";
+  Run(out);
+  // Crashes and time limits need worker processes (tests/app/run_test.cc);
+  // here a failed record stands in for one.
+  const nlohmann::json plan = ReadPlanJson(out);
+  const nlohmann::json& job = plan.at("jobs").at(0);
+  WriteRecord(out, job, FailedRecord(job, "injected failure"));
+  ReportOptions ro;
+  ro.plots = false;
+  const ReportSummary s = WriteReport({out}, ro);
+  EXPECT_EQ(s.failed, 1);
+  EXPECT_NE(Slurp(fs::path(out) / "failures.md").find("injected failure"), std::string::npos);
+  EXPECT_NE(Slurp(fs::path(out) / "table1.md").find("*"), std::string::npos);
+  EXPECT_EQ(Run(out).ran, 0);        // failed jobs are kept ...
+  EXPECT_EQ(Run(out, true).ran, 1);  // ... until asked to retry
+  EXPECT_EQ(WriteReport({out}, ro).failed, 0);
+}
+
+}  // namespace
+}  // namespace thirdeye::experiments

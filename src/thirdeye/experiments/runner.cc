@@ -1,0 +1,359 @@
+#include "thirdeye/experiments/runner.h"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <ctime>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "thirdeye/core/log.h"
+#include "thirdeye/core/parallel.h"
+#include "thirdeye/core/progress.h"
+#include "thirdeye/experiments/job.h"
+#include "thirdeye/experiments/version_info.h"
+#include "thirdeye/io/image_io.h"
+#include "thirdeye/io/rig_io.h"
+#ifdef THIRDEYE_HAVE_RENDERER
+#include "thirdeye/io/yaml_config.h"
+#include "thirdeye/renderer/config.h"
+#include "thirdeye/renderer/render.h"
+#endif
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace thirdeye::experiments {
+
+namespace {
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The last lines of a worker's log, for the record of a job that died.
+std::string LogTail(const std::string& path, size_t max_chars = 600) {
+  std::string text = ReadText(path);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  if (text.size() > max_chars) text = "..." + text.substr(text.size() - max_chars);
+  return text;
+}
+
+std::string Machine() {
+  std::string model;
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  char host[256] = "";
+  gethostname(host, sizeof host - 1);
+  return std::string(host) + ", " + std::to_string(HardwareThreads()) + " threads, " + model;
+}
+
+std::string StampPath(const std::string& dir, const PlannedFrame& frame) {
+  char name[16];
+  std::snprintf(name, sizeof name, "%06d", frame.locator.at("index").get<int>());
+  return (fs::path(dir) / "frames" / name / "render_key").string();
+}
+
+std::string UtcNow() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+// Renders the frames of `case_index` owned by the shard whose cache stamp is
+// missing or stale. A frame that fails to render fails its jobs, not the run.
+int RenderCase(const Plan& plan, size_t case_index, const Shard& shard, const std::string& out_dir,
+               std::map<size_t, std::string>& failed_frames) {
+  const CaseSpec& c = plan.config.cases[case_index];
+  int rendered = 0;
+  for (const RenderPart& part : c.parts) {
+    const std::string dir = RenderedCaseDir(out_dir, c.name, part.name);
+    std::vector<size_t> todo;
+    for (size_t f = 0; f < plan.frames.size(); ++f) {
+      const PlannedFrame& frame = plan.frames[f];
+      if (frame.case_index != case_index || !shard.Owns(frame) ||
+          frame.locator.value("part", "") != part.name)
+        continue;
+      if (ReadText(StampPath(dir, frame)) != frame.key) todo.push_back(f);
+    }
+    if (todo.empty()) continue;
+#ifdef THIRDEYE_HAVE_RENDERER
+    const render::RenderConfig rc = render::ParseRenderConfig(
+        LoadConfigWithOverrides(c.render_config, RenderOverrides(c, part)));
+    render::Renderer renderer(rc);
+    fs::create_directories(dir);
+    WriteRig((fs::path(dir) / "rig.yaml").string(), renderer.MakeRig());
+    Progress progress("render " + c.name + (part.name.empty() ? "" : "/" + part.name),
+                      static_cast<int64_t>(todo.size()));
+    for (size_t f : todo) {
+      const PlannedFrame& frame = plan.frames[f];
+      try {
+        WriteTripletFrame(dir, frame.locator.at("index").get<int>(),
+                          renderer.RenderFrame(frame.locator.at("index").get<int>()));
+        // Written last: a frame interrupted half-way is rendered again.
+        WriteFileAtomically(StampPath(dir, frame), frame.key);
+      } catch (const std::exception& e) {
+        failed_frames[f] = std::string("rendering failed: ") + e.what();
+        spdlog::error("case {} frame {}: {}", c.name, frame.id, e.what());
+      }
+      progress.Advance();
+      ++rendered;
+    }
+    progress.Finish();
+#else
+    (void)failed_frames;
+    throw InputError("this thirdeye was built without the renderer (Embree)", c.where);
+#endif
+  }
+  return rendered;
+}
+
+struct Running {
+  pid_t pid;
+  const nlohmann::json* job;
+  Clock::time_point start;
+  bool timed_out = false;
+};
+
+// fork + exec with the limits set in the child. Only async-signal-safe calls
+// between fork and exec (the parent may be multithreaded).
+pid_t SpawnWorker(const std::vector<std::string>& argv, const std::string& log_path,
+                  int64_t memory_limit_mb) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  fs::create_directories(fs::path(log_path).parent_path());
+  const int log_fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (log_fd < 0) throw InputError("cannot write the job log", {log_path, 0, "", ""});
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(log_fd);
+    throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // Workers die with the runner, so a killed run leaves no orphans behind.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
+    dup2(log_fd, STDOUT_FILENO);
+    dup2(log_fd, STDERR_FILENO);
+    if (memory_limit_mb > 0) {
+      rlimit lim{};
+      lim.rlim_cur = lim.rlim_max = static_cast<rlim_t>(memory_limit_mb) << 20;
+      setrlimit(RLIMIT_AS, &lim);
+    }
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  close(log_fd);
+  return pid;
+}
+
+std::string ExitReason(int status, const Running& r, const RunnerSpec& limits) {
+  if (r.timed_out)
+    return "exceeded the time limit of " + std::to_string(static_cast<int>(limits.time_limit_s)) +
+           " s (runner.time_limit_s)";
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    std::string reason = "crashed with signal " + std::to_string(sig) + " (" + strsignal(sig) + ")";
+    if (limits.memory_limit_mb > 0)
+      reason += "; the memory limit is " + std::to_string(limits.memory_limit_mb) +
+                " MB (runner.memory_limit_mb)";
+    return reason;
+  }
+  if (WIFEXITED(status))
+    return "worker exited with status " + std::to_string(WEXITSTATUS(status)) + " without a result";
+  return "worker ended without a result";
+}
+
+}  // namespace
+
+std::vector<std::string> WorkerCommand(const std::string& worker, int threads,
+                                       const std::string& out_dir, const std::string& job_id) {
+  return {worker,    "--threads",   std::to_string(threads),
+          "--quiet", "--log-level", "warn",
+          "run-job", out_dir,       job_id};
+}
+
+RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& options) {
+  const auto t0 = Clock::now();
+  const Plan plan = MakePlan(config);
+  const nlohmann::json plan_json = plan.ToJson();
+  const std::string& out = options.out_dir;
+  RunSummary summary;
+  summary.planned_jobs = static_cast<int>(plan.jobs.size());
+
+  // Which jobs are this shard's, and which of those still need to run.
+  std::vector<const nlohmann::json*> owned;
+  for (const auto& job : plan_json.at("jobs"))
+    if (job.at("ordinal").get<int>() % options.shard.count == options.shard.index - 1)
+      owned.push_back(&job);
+  summary.owned_jobs = static_cast<int>(owned.size());
+  std::vector<const nlohmann::json*> todo;
+  for (const auto* job : owned) {
+    const nlohmann::json record = ReadCurrentRecord(out, *job);
+    const bool done =
+        !record.is_null() && (record.value("status", "") == "ok" || !options.retry_failed);
+    if (done)
+      ++summary.already_done;
+    else
+      todo.push_back(job);
+  }
+
+  if (options.dry_run) {
+    std::printf("experiment %s: %zu cases, %zu frames, %zu matchers, %zu jobs\n",
+                config.name.c_str(), config.cases.size(), plan.frames.size(),
+                config.matchers.size(), plan.jobs.size());
+    for (size_t c = 0; c < config.cases.size(); ++c) {
+      int n = 0;
+      for (const auto& f : plan.frames) n += f.case_index == c;
+      std::printf("  case %-16s %-11s %3d frames\n", config.cases[c].name.c_str(),
+                  ToString(config.cases[c].kind).c_str(), n);
+    }
+    std::printf("  matchers:");
+    for (const auto& m : config.matchers) std::printf(" %s", m.label.c_str());
+    std::printf("\nshard %s: %d jobs, %d done, %zu to run, into %s\n",
+                options.shard.ToString().c_str(), summary.owned_jobs, summary.already_done,
+                todo.size(), out.c_str());
+    for (const auto* job : todo) std::printf("  %s\n", job->at("id").get<std::string>().c_str());
+    return summary;
+  }
+
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError("cannot create the output directory: " + ec.message(), {out, 0, "", ""});
+  const fs::path plan_path = fs::path(out) / "plan.json";
+  if (fs::exists(plan_path)) {
+    const nlohmann::json previous = ReadPlanJson(out);
+    if (previous.value("fingerprint", "") != plan.fingerprint)
+      spdlog::warn(
+          "{} holds a different plan (the config or thirdeye changed): jobs whose settings "
+          "changed run again, records of the old plan are kept but not reported",
+          plan_path.string());
+  }
+  WriteFileAtomically(plan_path.string(), plan_json.dump(1) + "\n");
+  spdlog::info("experiment {}: shard {}, {} of {} jobs to run ({} already done)", config.name,
+               options.shard.ToString(), todo.size(), summary.owned_jobs, summary.already_done);
+
+  // Render what the remaining jobs need.
+  std::map<size_t, std::string> failed_frames;
+  std::map<std::string, size_t> frame_of_job;
+  for (size_t j = 0; j < plan.jobs.size(); ++j) frame_of_job[plan.jobs[j].id] = plan.jobs[j].frame;
+  std::vector<bool> case_needed(config.cases.size(), false);
+  for (const auto* job : todo)
+    case_needed[plan.frames[frame_of_job.at(job->at("id"))].case_index] = true;
+  for (size_t c = 0; c < config.cases.size(); ++c)
+    if (case_needed[c] && config.cases[c].kind == SourceKind::kRender)
+      summary.rendered_frames += RenderCase(plan, c, options.shard, out, failed_frames);
+
+  const RunnerSpec& limits = config.runner;
+  const int slots =
+      std::max(1, options.jobs >= 0 ? (options.jobs == 0 ? HardwareThreads() : options.jobs)
+                                    : (limits.jobs == 0 ? HardwareThreads() : limits.jobs));
+  Progress progress("jobs", static_cast<int64_t>(todo.size()));
+  auto finished = [&](const nlohmann::json& record) {
+    ++summary.ran;
+    if (record.value("status", "") != "ok") {
+      ++summary.failed;
+      spdlog::warn("job {} failed: {}", record.value("id", ""), record.value("error", ""));
+    }
+    progress.Advance();
+  };
+
+  std::deque<const nlohmann::json*> queue;
+  for (const auto* job : todo) {
+    const auto bad = failed_frames.find(frame_of_job.at(job->at("id")));
+    if (bad != failed_frames.end()) {
+      const nlohmann::json record = FailedRecord(*job, bad->second);
+      WriteRecord(out, *job, record);
+      finished(record);
+    } else {
+      queue.push_back(job);
+    }
+  }
+
+  if (options.worker.empty()) {
+    for (const auto* job : queue) finished(RunJob(out, plan_json, *job));
+  } else {
+    std::vector<Running> running;
+    while (!queue.empty() || !running.empty()) {
+      while (!queue.empty() && static_cast<int>(running.size()) < slots) {
+        const nlohmann::json* job = queue.front();
+        queue.pop_front();
+        const auto argv = WorkerCommand(options.worker, limits.threads_per_job, out, job->at("id"));
+        running.push_back(
+            {SpawnWorker(argv, LogPath(out, *job), limits.memory_limit_mb), job, Clock::now()});
+      }
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, WNOHANG);
+      if (pid > 0) {
+        auto it = std::find_if(running.begin(), running.end(),
+                               [&](const Running& r) { return r.pid == pid; });
+        if (it == running.end()) continue;
+        const Running r = *it;
+        running.erase(it);
+        nlohmann::json record = ReadCurrentRecord(out, *r.job);
+        if (record.is_null() || r.timed_out) {
+          std::string reason = ExitReason(status, r, limits);
+          const std::string tail = LogTail(LogPath(out, *r.job));
+          if (!tail.empty() && !r.timed_out) reason += "; log: " + tail;
+          record = FailedRecord(*r.job, reason);
+          WriteRecord(out, *r.job, record);
+        }
+        finished(record);
+        continue;
+      }
+      const auto now = Clock::now();
+      for (auto& r : running)
+        if (!r.timed_out &&
+            std::chrono::duration<double>(now - r.start).count() > limits.time_limit_s) {
+          r.timed_out = true;
+          kill(r.pid, SIGKILL);
+        }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  progress.Finish();
+
+  summary.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const nlohmann::json run = {{"command", options.command_line},
+                              {"shard", options.shard.ToString()},
+                              {"started_utc", UtcNow()},
+                              {"seconds", summary.seconds},
+                              {"jobs_owned", summary.owned_jobs},
+                              {"jobs_already_done", summary.already_done},
+                              {"jobs_ran", summary.ran},
+                              {"jobs_failed", summary.failed},
+                              {"frames_rendered", summary.rendered_frames},
+                              {"concurrent_jobs", slots},
+                              {"thirdeye_commit", kThirdeyeCommit},
+                              {"machine", Machine()}};
+  const fs::path runs = fs::path(out) / "runs";
+  fs::create_directories(runs);
+  char name[96];
+  std::snprintf(name, sizeof name, "%s-shard-%d-of-%d.json", UtcNow().c_str(), options.shard.index,
+                options.shard.count);
+  WriteFileAtomically((runs / name).string(), run.dump(1) + "\n");
+  spdlog::info("experiment {}: {} jobs ran ({} failed) in {:.1f} s", config.name, summary.ran,
+               summary.failed, summary.seconds);
+  return summary;
+}
+
+}  // namespace thirdeye::experiments
