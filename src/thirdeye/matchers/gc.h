@@ -11,8 +11,8 @@
 // As in Kolmogorov's code: Birchfield-Tomasi intervals from four neighbours,
 // distances truncated at 30 before squaring, automatic K = the mean k-th
 // smallest data cost (k = labels / 4, at least 3) and lambda = K / 5. That K
-// grows with the disparity range: on venus the range 0..31 of the v2 loader
-// gives K = 23 (2.3 % bad > 1 px), the official 0..19 K = 11.5 (1.2 %).
+// grows with the disparity range: on venus 0..31 gives K = 23 (2.3 % bad
+// > 1 px), the published 0..19 (which the v2 loader uses) K = 11.5 (1.2 %).
 // Speed: an assignment whose data cost exceeds K by more than its four
 // smoothness penalties gets no node (no optimal move activates it), and an
 // expansion's energy is read from the cut rather than recounted.

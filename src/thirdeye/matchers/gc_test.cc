@@ -121,8 +121,8 @@ double BadNonocc(const Matcher& m, const std::string& dir) {
 }
 
 // The targets are 1.5 / 1.5 / 10.5 / 6.0 (IPOL KZ2 measured 1.42 /
-// 1.14 / 9.86 / 5.69). Measured at the defaults: 1.28 / 2.33 / 11.21 / 5.99;
-// venus and teddy miss (venus: K from the wider loader range, see gc.h).
+// 1.14 / 9.86 / 5.69). Measured at the defaults over the published search
+// ranges: 1.28 / 1.20 / 11.07 / 5.90; teddy misses its target.
 void ExpectBadAtMost(const std::map<std::string, double>& limit) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
   const auto gc = GraphCutRegistry().Create("gc");
@@ -133,7 +133,7 @@ void ExpectBadAtMost(const std::map<std::string, double>& limit) {
   }
 }
 
-TEST(GraphCutMiddlebury, TsukubaAndVenus) { ExpectBadAtMost({{"tsukuba", 1.45}, {"venus", 2.5}}); }
+TEST(GraphCutMiddlebury, TsukubaAndVenus) { ExpectBadAtMost({{"tsukuba", 1.45}, {"venus", 1.4}}); }
 
 TEST(GraphCutMiddlebury, TeddyAndCones) { ExpectBadAtMost({{"teddy", 11.6}, {"cones", 6.2}}); }
 
