@@ -149,13 +149,13 @@ TEST(Run, CrashingAndHangingJobsFailAloneWithTheirReason) {
             std::string::npos);
 
   const CliRun hang =
-      Thirdeye("run " + config + " --out " + dir + "/hang --set runner.time_limit_s=2",
+      Thirdeye("run " + config + " --out " + dir + "/hang --set runner.time_limit_s=8",
                "THIRDEYE_FAULT_INJECT='hang:noisy/000002/*'");
   EXPECT_EQ(hang.exit_code, 3) << hang.output;
   const std::string hung = Slurp(dir + "/hang/failures.md");
   EXPECT_NE(hung.find("noisy/000002/sad"), std::string::npos) << hung;
   EXPECT_NE(hung.find("noisy/000002/shd"), std::string::npos) << hung;
-  EXPECT_NE(hung.find("time limit of 2 s"), std::string::npos) << hung;
+  EXPECT_NE(hung.find("time limit of 8 s"), std::string::npos) << hung;
 
   // Retrying without the fault completes the run.
   const CliRun retry = Thirdeye("run " + config + " --out " + dir + "/hang --retry-failed");
