@@ -2,11 +2,13 @@
 
 #include <fnmatch.h>
 #include <glob.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -172,53 +174,142 @@ std::vector<ImageDetection> DetectInImages(const std::string& glob, const BoardS
   return out;
 }
 
+namespace {
+
+// One frame_<n> node's numbers: an OpenCV matrix ({rows, cols, dt, data}) or a
+// plain list. Read with our own parsers (nlohmann-json, yaml-cpp) rather than
+// cv::FileStorage, whose parsers crash or hang on malformed files (found by
+// fuzz/points_fuzzer.cc).
+template <typename GetList>
+std::vector<double> MatrixNumbers(bool is_map, int64_t rows, int64_t cols, GetList get_list,
+                                  const std::string& path, const std::string& key) {
+  std::vector<double> values = get_list();
+  if (is_map && (rows < 0 || cols < 0 || rows * cols != static_cast<int64_t>(values.size())))
+    throw InputError("rows x cols (" + std::to_string(rows) + " x " + std::to_string(cols) +
+                         ") disagrees with the " + std::to_string(values.size()) + " numbers",
+                     At(path, 0, key));
+  return values;
+}
+
+std::map<std::string, std::vector<double>> ReadJsonFrames(const std::string& text,
+                                                          const std::string& path) {
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("malformed JSON: ") + e.what(), At(path));
+  }
+  if (!root.is_object()) throw InputError("the top level must be an object", At(path));
+  std::map<std::string, std::vector<double>> out;
+  // (No structured bindings: clang 14 cannot capture them in the lambdas below.)
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it.key();
+    const nlohmann::json& node = it.value();
+    if (key.rfind("frame_", 0) != 0) continue;
+    const bool is_map = node.is_object();
+    const nlohmann::json& data = is_map ? node.value("data", nlohmann::json()) : node;
+    auto get_int = [&](const char* k) -> int64_t {
+      if (!is_map) return 0;
+      const auto it = node.find(k);
+      if (it == node.end() || !it->is_number_integer())
+        throw InputError(std::string("'") + k + "' must be an integer", At(path, 0, key));
+      return it->get<int64_t>();
+    };
+    const int64_t rows = get_int("rows"), cols = get_int("cols");
+    out[key] = MatrixNumbers(
+        is_map, rows, cols,
+        [&] {
+          if (!data.is_array())
+            throw InputError("not a matrix or list of numbers", At(path, 0, key));
+          std::vector<double> v;
+          for (const auto& x : data) {
+            if (!x.is_number()) throw InputError("non-numeric entry", At(path, 0, key));
+            v.push_back(x.get<double>());
+          }
+          return v;
+        },
+        path, key);
+  }
+  return out;
+}
+
+std::map<std::string, std::vector<double>> ReadYamlFrames(std::string text,
+                                                          const std::string& path) {
+  // OpenCV writes a non-standard "%YAML:1.0" directive first.
+  if (text.rfind("%YAML", 0) == 0) {
+    const auto eol = text.find('\n');
+    text = eol == std::string::npos ? "" : text.substr(eol + 1);
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(std::string("malformed YAML: ") + e.what(), At(path, e.mark.line + 1));
+  }
+  if (!root.IsMap()) throw InputError("the top level must be a mapping", At(path));
+  std::map<std::string, std::vector<double>> out;
+  try {
+    for (const auto& kv : root) {
+      if (!kv.first.IsScalar()) continue;
+      const std::string key = kv.first.Scalar();
+      if (key.rfind("frame_", 0) != 0) continue;
+      const YAML::Node node = kv.second;
+      const bool is_map = node.IsMap();
+      auto get_int = [&](const char* k) -> int64_t {
+        if (!is_map) return 0;
+        if (!node[k] || !node[k].IsScalar())
+          throw InputError(std::string("'") + k + "' must be an integer", At(path, 0, key));
+        return node[k].as<int64_t>();
+      };
+      const int64_t rows = get_int("rows"), cols = get_int("cols");
+      out[key] = MatrixNumbers(
+          is_map, rows, cols,
+          [&] {
+            const YAML::Node data = is_map ? node["data"] : node;
+            if (!data || !data.IsSequence())
+              throw InputError("not a matrix or list of numbers", At(path, 0, key));
+            std::vector<double> v;
+            for (const auto& x : data) v.push_back(x.as<double>());
+            return v;
+          },
+          path, key);
+    }
+  } catch (const YAML::Exception& e) {
+    throw InputError(std::string("not a number: ") + e.what(), At(path, e.mark.line + 1));
+  }
+  return out;
+}
+
+}  // namespace
+
 std::map<std::string, std::vector<cv::Point2f>> ReadOpenCVPointsFile(const std::string& path,
                                                                      int num_points) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw InputError(std::string("cannot parse OpenCV FileStorage: ") + e.what(), At(path));
-  }
-  if (!fs.isOpened()) throw InputError("cannot open OpenCV FileStorage file", At(path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open OpenCV FileStorage file", At(path));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  std::map<std::string, std::vector<double>> numbers;
+  if (first != std::string::npos && text[first] == '{')
+    numbers = ReadJsonFrames(text, path);
+  else if (first != std::string::npos && text[first] == '<')
+    throw InputError("XML FileStorage files are not supported: write the points as JSON or YAML",
+                     At(path));
+  else
+    numbers = ReadYamlFrames(text, path);
   std::map<std::string, std::vector<cv::Point2f>> frames;
-  const cv::FileNode root = fs.root();
-  if (!root.isMap())
-    throw InputError("the top level must be a mapping of frame_<n> nodes", At(path));
-  for (const std::string& key : root.keys()) {
-    if (key.rfind("frame_", 0) != 0) continue;
-    const cv::FileNode node = root[key];
-    // OpenCV trusts a matrix's rows and cols and allocates them before reading
-    // `data`: check they agree with the data first (a corrupt header could ask
-    // for gigabytes).
-    if (node.isMap()) {
-      const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-      if (!rows.isInt() || !cols.isInt() || !data.isSeq() || static_cast<int>(rows) < 0 ||
-          static_cast<int>(cols) < 0 ||
-          static_cast<int64_t>(static_cast<int>(rows)) * static_cast<int>(cols) >
-              static_cast<int64_t>(data.size()))
-        throw InputError("not a matrix of 2N numbers (rows, cols and data disagree)",
-                         At(path, 0, key));
-    } else if (!node.isSeq()) {
-      throw InputError("not a matrix or list of 2N numbers", At(path, 0, key));
-    }
-    cv::Mat m;
-    try {
-      node >> m;
-    } catch (const cv::Exception& e) {
-      throw InputError(std::string("not a matrix: ") + e.what(), At(path, 0, key));
-    }
-    if (m.empty()) continue;
-    m.convertTo(m, CV_32F);
-    m = m.reshape(1, static_cast<int>(m.total()));
-    if (static_cast<int>(m.total()) != 2 * num_points) {
+  for (const auto& [key, values] : numbers) {
+    if (values.empty()) continue;  // an empty node: the camera did not see the frame
+    if (static_cast<int64_t>(values.size()) != 2 * static_cast<int64_t>(num_points)) {
       std::ostringstream msg;
       msg << "expected " << 2 * num_points << " numbers (x, y for " << num_points
-          << " board points), found " << m.total();
+          << " board points), found " << values.size();
       throw InputError(msg.str(), At(path, 0, key));
     }
     std::vector<cv::Point2f> pts(num_points);
-    for (int k = 0; k < num_points; ++k) pts[k] = {m.at<float>(2 * k), m.at<float>(2 * k + 1)};
+    for (int k = 0; k < num_points; ++k)
+      pts[k] = {static_cast<float>(values[2 * k]), static_cast<float>(values[2 * k + 1])};
     frames[key.substr(6)] = std::move(pts);
   }
   if (frames.empty()) throw InputError("no frame_<n> node found", At(path));

@@ -102,7 +102,26 @@ TEST(PointFiles, ReadsOpenCVFileStorageFrames) {
     ReadOpenCVPointsFile(path, 3);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.location().key, "frame_3");
+    EXPECT_TRUE(e.location().key == "frame_3" || e.location().key == "frame_10")
+        << e.location().key;
+  }
+  // The same in OpenCV's YAML, with its non-standard directive; XML is refused
+  // by name (OpenCV's XML parser crashes on malformed files).
+  const std::string yml = dir + "/cam.yml";
+  std::ofstream(yml) << "%YAML:1.0\n---\nframe_3: !!opencv-matrix\n   rows: 4\n   cols: 1\n"
+                        "   dt: f\n   data: [ 1.5, 2.5, 3.5, 4.5 ]\nframe_4: [ 1, 2, 3, 4 ]\n";
+  const auto from_yaml = ReadOpenCVPointsFile(yml, 2);
+  ASSERT_EQ(from_yaml.size(), 2u);
+  EXPECT_FLOAT_EQ(from_yaml.at("3")[1].x, 3.5f);
+  EXPECT_FLOAT_EQ(from_yaml.at("4")[1].y, 4.f);
+  std::ofstream(dir + "/bad.yml") << "%YAML:1.0\n---\nframe_1: {rows: 4, cols: 9, data: [1, 2]}\n";
+  EXPECT_THROW(ReadOpenCVPointsFile(dir + "/bad.yml", 2), InputError);
+  std::ofstream(dir + "/cam.xml") << "<?xml version=\"1.0\"?>\n<opencv_storage></opencv_storage>\n";
+  try {
+    ReadOpenCVPointsFile(dir + "/cam.xml", 2);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("XML"), std::string::npos) << e.what();
   }
 }
 

@@ -178,7 +178,9 @@ cv::Mat ReadPfm(const std::string& path) {
   std::error_code ec;
   const std::streamoff header_bytes = in.tellg();
   const uintmax_t file_bytes = fs::file_size(path, ec);
-  if (!ec && header_bytes >= 0 &&
+  // A header that ends at the end of the file leaves the stream failed
+  // (tellg() == -1): that is a file without pixels, not an unknown size.
+  if (ec || header_bytes < 0 || file_bytes < static_cast<uintmax_t>(header_bytes) ||
       file_bytes - static_cast<uintmax_t>(header_bytes) < row_bytes * static_cast<size_t>(height))
     throw InputError("PFM file is truncated (the header says " + std::to_string(width) + "x" +
                          std::to_string(height) + " pixels, the file is " +

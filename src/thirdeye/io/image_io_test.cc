@@ -81,6 +81,10 @@ TEST(Pfm, HeaderClaimingMorePixelsThanTheFileHoldsIsRejectedBeforeAllocating) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("65536x65536"), std::string::npos) << e.what();
   }
+  // Found by fuzz_pfm: a header that ends exactly at the end of the file (no
+  // byte after the scale) left the size unknown and skipped the check.
+  std::ofstream(dir + "/eof.pfm", std::ios::binary) << "PF\n65536+65268+65268";
+  EXPECT_THROW(ReadPfm(dir + "/eof.pfm"), InputError);
 }
 
 // Hardening (issue 10): images are read row by row, which must give the
