@@ -461,7 +461,8 @@ RigSpec ParseRigSpec(const ConfigMap& m) {
   rig.height = static_cast<int>(m.GetInt("height", rig.height));
   rig.focal_px = m.GetDouble("focal_px", 0.75 * rig.width);
   rig.baseline_m = m.GetDouble("baseline_m", rig.baseline_m);
-  Require(rig.width >= 8 && rig.height >= 8, m, "width", "width and height must be >= 8");
+  Require(rig.width >= 8, m, "width", "must be >= 8");
+  Require(rig.height >= 8, m, "height", "must be >= 8");
   Require(rig.focal_px > 0, m, "focal_px", "must be > 0");
   Require(rig.baseline_m > 0, m, "baseline_m", "must be > 0");
   rig.third = rig.Left();
