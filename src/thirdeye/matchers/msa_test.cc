@@ -12,6 +12,7 @@
 #include "thirdeye/core/testing.h"
 #include "thirdeye/io/middlebury.h"
 #include "thirdeye/matchers/registry.h"
+#include "thirdeye/matchers/test_util.h"
 
 namespace thirdeye {
 namespace {
@@ -117,16 +118,7 @@ TEST(Msa, MarksHalfOcclusions) {
 }
 
 double BadNonocc(const cv::Mat& disparity, const TripletFrame& f) {
-  int64_t counted = 0, bad = 0;
-  for (int y = 0; y < disparity.rows; ++y)
-    for (int x = 0; x < disparity.cols; ++x) {
-      const float g = f.gt.disparity_left.at<float>(y, x);
-      if (f.gt.nonocc_left.at<uint8_t>(y, x) != 255 || !std::isfinite(g)) continue;
-      ++counted;
-      const float d = disparity.at<float>(y, x);
-      bad += !std::isfinite(d) || std::abs(d - g) > 1.0f;
-    }
-  return 100.0 * bad / counted;
+  return testing::BadPercent(disparity, f.gt.disparity_left, f.gt.nonocc_left);
 }
 
 // Middlebury v2, % bad > 1 px non-occluded after filling holes by background.
