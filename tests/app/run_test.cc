@@ -144,7 +144,9 @@ TEST(Run, CrashingAndHangingJobsFailAloneWithTheirReason) {
   EXPECT_EQ(crash.exit_code, 3) << crash.output;
   const std::string failures = Slurp(dir + "/crash/failures.md");
   EXPECT_NE(failures.find("plain/000001/sad"), std::string::npos) << failures;
-  EXPECT_NE(failures.find("signal 11"), std::string::npos) << failures;
+  // SIGSEGV in a plain build; under AddressSanitizer its handler turns the
+  // fault into an abort (SIGABRT).
+  EXPECT_NE(failures.find("crashed with signal"), std::string::npos) << failures;
   EXPECT_NE(Slurp(dir + "/crash/table1.md").find("15 of 16 jobs finished, 1 failed"),
             std::string::npos);
 
