@@ -28,6 +28,7 @@
 
 #include "thirdeye/calib/calibrate.h"
 #include "thirdeye/calib/compare.h"
+#include "thirdeye/calib/multiview_reference.h"
 #include "thirdeye/calib/rectify.h"
 #include "thirdeye/calib/sources.h"
 #include "thirdeye/calib/uncertainty.h"
@@ -172,40 +173,20 @@ json RandomSplits(const CalibrationData& data, const CalibrationOptions& options
 }
 
 json Multiview(const std::string& dir) {
-  BoardSpec board;
-  board.kind = PatternKind::kAsymmetricCircles;
-  board.cols = 8;
-  board.rows = 11;
-  board.square_m = 0.04;
-  std::vector<CameraSource> sources;
-  for (const char* name : {"cam_0", "cam_1", "cam_3"}) {
-    sources.push_back({name, "", dir + "/" + name + ".json", "", {1920, 1080}});
-  }
+  const BoardSpec board = MultiviewBoard();
+  const std::vector<CameraSource> sources = MultiviewSources(dir);
   const LoadedObservations loaded = LoadObservations(sources, board, {});
   CalibrationOptions options;
   options.model = DistortionModel::kRational8;
   auto t0 = std::chrono::steady_clock::now();
   const CalibrationResult res = CalibrateRig(loaded.data, options);
   const double seconds = Seconds(t0);
-  const Eigen::Matrix3d r1 = (Eigen::Matrix3d() << 0.99969145, -0.01160060, -0.02196436, 0.01228332,
-                              0.99943745, 0.03120740, 0.02158997, -0.03146757, 0.99927157)
-                                 .finished();
-  const Eigen::Matrix3d r3 = (Eigen::Matrix3d() << 0.99888482, -0.02558279, -0.03968171, 0.02617962,
-                              0.99955071, 0.01459448, 0.03929052, -0.01561706, 0.99910578)
-                                 .finished();
-  const Eigen::Vector3d t1(0.50788113, 0.00275347, 0.02413522),
-      t3(1.00721376, 0.01645068, 0.05394644);
   json out;
   out["seconds"] = seconds;
   for (const CameraResult& c : res.cameras) out["cameras"].push_back(CameraJson(c));
-  const struct {
-    int cam;
-    Eigen::Matrix3d r;
-    Eigen::Vector3d t;
-  } refs[] = {{1, r1, t1}, {2, r3, t3}};
-  for (const auto& ref : refs) {
-    const Rigid3d& p = res.cameras[ref.cam].cam_from_rig;
-    out["vs_reference"][res.cameras[ref.cam].name] = {
+  for (const ReferencePose& ref : MultiviewReferencePoses()) {
+    const Rigid3d& p = res.cameras[ref.camera].cam_from_rig;
+    out["vs_reference"][res.cameras[ref.camera].name] = {
         {"rotation_deg", RotationAngleDeg(p.rotation, ref.r)},
         {"translation_m", (p.translation - ref.t).norm()}};
   }

@@ -9,6 +9,7 @@
 
 #include "thirdeye/calib/calibrate.h"
 #include "thirdeye/calib/detect.h"
+#include "thirdeye/calib/multiview_reference.h"
 #include "thirdeye/calib/rectify.h"
 #include "thirdeye/calib/sources.h"
 #include "thirdeye/calib/uncertainty.h"
@@ -131,46 +132,24 @@ TEST(RealData, OpenCVStereoPairBeatsStereoCalibrate) {
 
 TEST(RealData, MultiviewThreeCamerasMatchOpenCVReference) {
   THIRDEYE_REQUIRE_DATA(dir, "calib/opencv-multiview-3cams-one-line");
-  BoardSpec board;
-  board.kind = PatternKind::kAsymmetricCircles;
-  board.cols = 8;
-  board.rows = 11;
-  board.square_m = 0.04;
-  std::vector<CameraSource> sources;
-  for (const char* name : {"cam_0", "cam_1", "cam_3"}) {
-    sources.push_back({name, "", dir + "/" + name + ".json", "", {1920, 1080}});
-  }
+  const BoardSpec board = MultiviewBoard();
+  const std::vector<CameraSource> sources = MultiviewSources(dir);
   const LoadedObservations loaded = LoadObservations(sources, board, {});
   CalibrationOptions options;
   options.model = DistortionModel::kRational8;
   const CalibrationResult res = CalibrateRig(loaded.data, options);
   for (const std::string& line : res.log) std::printf("%s\n", line.c_str());
-  const Eigen::Matrix3d ref_r1 =
-      (Eigen::Matrix3d() << 0.99969145, -0.01160060, -0.02196436, 0.01228332, 0.99943745,
-       0.03120740, 0.02158997, -0.03146757, 0.99927157)
-          .finished();
-  const Eigen::Vector3d ref_t1(0.50788113, 0.00275347, 0.02413522);
-  const Eigen::Matrix3d ref_r3 =
-      (Eigen::Matrix3d() << 0.99888482, -0.02558279, -0.03968171, 0.02617962, 0.99955071,
-       0.01459448, 0.03929052, -0.01561706, 0.99910578)
-          .finished();
-  const Eigen::Vector3d ref_t3(1.00721376, 0.01645068, 0.05394644);
   for (const CameraResult& c : res.cameras) {
     std::printf(
         "%s: RMS %.4f px per point (%.4f per coordinate), fx %.2f, %d frames, %d outliers\n",
         c.name.c_str(), c.rms_px, c.rms_coord_px, c.camera.fx, c.frames_used, c.outliers);
     EXPECT_LE(c.rms_px, 0.3) << c.name;
   }
-  const struct {
-    int cam;
-    Eigen::Matrix3d r;
-    Eigen::Vector3d t;
-  } refs[] = {{1, ref_r1, ref_t1}, {2, ref_r3, ref_t3}};
-  for (const auto& ref : refs) {
-    const Rigid3d& pose = res.cameras[ref.cam].cam_from_rig;
+  for (const ReferencePose& ref : MultiviewReferencePoses()) {
+    const Rigid3d& pose = res.cameras[ref.camera].cam_from_rig;
     const double angle = RotationAngleDeg(pose.rotation, ref.r);
     const double dist = (pose.translation - ref.t).norm();
-    std::printf("%s vs reference: %.4f deg, %.4f m\n", res.cameras[ref.cam].name.c_str(), angle,
+    std::printf("%s vs reference: %.4f deg, %.4f m\n", res.cameras[ref.camera].name.c_str(), angle,
                 dist);
     EXPECT_LT(angle, 1.0);
     EXPECT_LT(dist, 0.01);
