@@ -48,8 +48,8 @@ set(THIRDEYE_DATA_DEFAULT "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real 
 # THIRDEYE_MODULES can name a subset (e.g. "core;io;matchers") to build only those.
 set(THIRDEYE_MODULES "core;io;matchers;eval;calib;renderer;experiments" CACHE STRING "Modules to build")
 foreach(module ${THIRDEYE_MODULES})
-  if(EXISTS "${CMAKE_SOURCE_DIR}/src/thirdeye/${module}/CMakeLists.txt")
-    add_subdirectory(src/thirdeye/${module})
+  if(EXISTS "${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt")
+    add_subdirectory(${module})
   endif()
 endforeach()
 

@@ -6,10 +6,10 @@
 #include <memory>
 
 #include "commands/commands.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/progress.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "core/progress.h"
 
 namespace thirdeye::app {
 

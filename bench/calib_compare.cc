@@ -28,14 +28,14 @@
 #include <random>
 #include <string>
 
-#include "thirdeye/calib/calibrate.h"
-#include "thirdeye/calib/compare.h"
-#include "thirdeye/calib/multiview_reference.h"
-#include "thirdeye/calib/rectify.h"
-#include "thirdeye/calib/sources.h"
-#include "thirdeye/calib/uncertainty.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/rig_io.h"
+#include "calib/calibrate.h"
+#include "calib/compare.h"
+#include "calib/multiview_reference.h"
+#include "calib/rectify.h"
+#include "calib/sources.h"
+#include "calib/uncertainty.h"
+#include "core/error.h"
+#include "io/rig_io.h"
 
 using namespace thirdeye;
 using namespace thirdeye::calib;

@@ -21,15 +21,15 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/eval/degradation.h"
-#include "thirdeye/eval/ground_truth.h"
-#include "thirdeye/eval/json.h"
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/eval/statistics.h"
-#include "thirdeye/eval/validation.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/error.h"
+#include "eval/degradation.h"
+#include "eval/ground_truth.h"
+#include "eval/json.h"
+#include "eval/prediction_error.h"
+#include "eval/statistics.h"
+#include "eval/validation.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
 
 namespace fs = std::filesystem;
 using namespace thirdeye;

@@ -25,10 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/disparity_ops.h"
+#include "core/parallel.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
 
 namespace {
 

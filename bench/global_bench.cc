@@ -24,12 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
 
 namespace {
 

@@ -16,10 +16,10 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
 
 namespace {
 

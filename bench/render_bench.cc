@@ -21,14 +21,14 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/io/triplet.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/config.h"
-#include "thirdeye/renderer/render.h"
-#include "thirdeye/renderer/validate.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "io/rig_io.h"
+#include "io/triplet.h"
+#include "io/yaml_config.h"
+#include "renderer/config.h"
+#include "renderer/render.h"
+#include "renderer/validate.h"
 
 namespace {
 

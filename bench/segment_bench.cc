@@ -22,14 +22,14 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
-#include "thirdeye/matchers/sfa.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "io/image_io.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
+#include "matchers/sfa.h"
 
 namespace {
 

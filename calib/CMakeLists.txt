@@ -8,7 +8,7 @@ thirdeye_add_test(calib_test
   DEPS thirdeye_calib)
 
 # Calibration of the renderer's captures (the renderer module is added after
-# this one and needs Embree, as in src/thirdeye/renderer/CMakeLists.txt).
+# this one and needs Embree, as in renderer/CMakeLists.txt).
 if("renderer" IN_LIST THIRDEYE_MODULES AND TARGET embree)
   thirdeye_add_test(calib_render_test
     SOURCES rendered_captures_test.cc

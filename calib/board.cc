@@ -1,8 +1,8 @@
-#include "thirdeye/calib/board.h"
+#include "calib/board.h"
 
 #include <regex>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/calib/calibrate.h"
+#include "calib/calibrate.h"
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
@@ -15,8 +15,8 @@
 #include <optional>
 #include <sstream>
 
-#include "thirdeye/calib/reprojection_cost.h"
-#include "thirdeye/core/error.h"
+#include "calib/reprojection_cost.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/calib/observations.h"
-#include "thirdeye/core/camera.h"
-#include "thirdeye/core/rig.h"
+#include "calib/observations.h"
+#include "core/camera.h"
+#include "core/rig.h"
 
 namespace thirdeye::calib {
 

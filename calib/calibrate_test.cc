@@ -1,4 +1,4 @@
-#include "thirdeye/calib/calibrate.h"
+#include "calib/calibrate.h"
 
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <random>
 
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/calib/reprojection_cost.h"
-#include "thirdeye/calib/uncertainty.h"
-#include "thirdeye/core/error.h"
+#include "calib/detect.h"
+#include "calib/reprojection_cost.h"
+#include "calib/uncertainty.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 namespace {

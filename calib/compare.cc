@@ -1,6 +1,6 @@
-#include "thirdeye/calib/compare.h"
+#include "calib/compare.h"
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/rig.h"
+#include "core/rig.h"
 
 namespace thirdeye::calib {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/calib/detect.h"
+#include "calib/detect.h"
 
 #include <fnmatch.h>
 #include <glob.h>
@@ -14,10 +14,10 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/image_io.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "io/image_io.h"
 
 namespace thirdeye::calib {
 namespace {

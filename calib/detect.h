@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/calib/board.h"
+#include "calib/board.h"
 
 namespace thirdeye::calib {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/calib/detect.h"
+#include "calib/detect.h"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "thirdeye/calib/sources.h"
-#include "thirdeye/core/camera.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/testing.h"
+#include "calib/sources.h"
+#include "core/camera.h"
+#include "core/error.h"
+#include "core/testing.h"
 
 namespace thirdeye::calib {
 namespace {

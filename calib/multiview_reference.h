@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/calib/sources.h"
+#include "calib/sources.h"
 
 namespace thirdeye::calib {
 

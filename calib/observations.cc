@@ -1,8 +1,8 @@
-#include "thirdeye/calib/observations.h"
+#include "calib/observations.h"
 
 #include <algorithm>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 

@@ -7,14 +7,14 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
-#include "thirdeye/calib/calibrate.h"
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/calib/multiview_reference.h"
-#include "thirdeye/calib/rectify.h"
-#include "thirdeye/calib/sources.h"
-#include "thirdeye/calib/uncertainty.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/image_io.h"
+#include "calib/calibrate.h"
+#include "calib/detect.h"
+#include "calib/multiview_reference.h"
+#include "calib/rectify.h"
+#include "calib/sources.h"
+#include "calib/uncertainty.h"
+#include "core/testing.h"
+#include "io/image_io.h"
 
 namespace thirdeye::calib {
 namespace {

@@ -1,11 +1,11 @@
-#include "thirdeye/calib/rectify.h"
+#include "calib/rectify.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 namespace {

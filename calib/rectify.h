@@ -5,7 +5,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "thirdeye/core/rig.h"
+#include "core/rig.h"
 
 namespace thirdeye::calib {
 

@@ -9,11 +9,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "thirdeye/calib/calibrate.h"
-#include "thirdeye/calib/compare.h"
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/calibration_captures.h"
+#include "calib/calibrate.h"
+#include "calib/compare.h"
+#include "calib/detect.h"
+#include "io/yaml_config.h"
+#include "renderer/calibration_captures.h"
 
 namespace thirdeye::calib {
 namespace {

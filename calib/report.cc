@@ -1,4 +1,4 @@
-#include "thirdeye/calib/report.h"
+#include "calib/report.h"
 
 #include <fmt/format.h>
 

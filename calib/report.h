@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/calib/calibrate.h"
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/calib/uncertainty.h"
+#include "calib/calibrate.h"
+#include "calib/detect.h"
+#include "calib/uncertainty.h"
 
 namespace thirdeye::calib {
 

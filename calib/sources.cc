@@ -1,9 +1,9 @@
-#include "thirdeye/calib/sources.h"
+#include "calib/sources.h"
 
 #include <algorithm>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 namespace {

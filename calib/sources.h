@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/calib/observations.h"
+#include "calib/detect.h"
+#include "calib/observations.h"
 
 namespace thirdeye::calib {
 

@@ -1,11 +1,11 @@
-#include "thirdeye/calib/uncertainty.h"
+#include "calib/uncertainty.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::calib {
 namespace {

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "thirdeye/calib/calibrate.h"
+#include "calib/calibrate.h"
 
 namespace thirdeye::calib {
 

@@ -38,11 +38,11 @@ if(THIRDEYE_BUILD_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# thirdeye_add_library(NAME SOURCES ... DEPS ...): library thirdeye_NAME with src/ as include root.
+# thirdeye_add_library(NAME SOURCES ... DEPS ...): library thirdeye_NAME with the project root as include root.
 function(thirdeye_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(thirdeye_${name} STATIC ${ARG_SOURCES})
-  target_include_directories(thirdeye_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_include_directories(thirdeye_${name} PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(thirdeye_${name} PUBLIC ${ARG_DEPS} PRIVATE thirdeye_warnings ${ARG_PRIVATE_DEPS})
 endfunction()
 

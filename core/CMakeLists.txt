@@ -5,7 +5,7 @@ thirdeye_add_library(core
 # Test support shared by every suite: gtest main, data-root lookup, skips.
 if(THIRDEYE_BUILD_TESTS)
   add_library(thirdeye_testing STATIC testing.cc)
-  target_include_directories(thirdeye_testing PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_include_directories(thirdeye_testing PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(thirdeye_testing PUBLIC thirdeye_core GTest::gtest GTest::gtest_main PRIVATE thirdeye_warnings)
 endif()
 

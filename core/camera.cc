@@ -1,9 +1,9 @@
-#include "thirdeye/core/camera.h"
+#include "core/camera.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

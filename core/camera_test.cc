@@ -1,10 +1,10 @@
-#include "thirdeye/core/camera.h"
+#include "core/camera.h"
 
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 namespace {

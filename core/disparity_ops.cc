@@ -1,11 +1,11 @@
-#include "thirdeye/core/disparity_ops.h"
+#include "core/disparity_ops.h"
 
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/parallel.h"
+#include "core/error.h"
+#include "core/parallel.h"
 
 namespace thirdeye {
 

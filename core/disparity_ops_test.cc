@@ -1,4 +1,4 @@
-#include "thirdeye/core/disparity_ops.h"
+#include "core/disparity_ops.h"
 
 #include <gtest/gtest.h>
 

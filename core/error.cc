@@ -1,4 +1,4 @@
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 #include <sstream>
 

@@ -1,11 +1,11 @@
-#include "thirdeye/core/image.h"
+#include "core/image.h"
 
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

@@ -1,6 +1,6 @@
-#include "thirdeye/core/log.h"
+#include "core/log.h"
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

@@ -1,10 +1,10 @@
-#include "thirdeye/core/params.h"
+#include "core/params.h"
 
 #include <charconv>
 #include <cmath>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

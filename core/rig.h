@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/camera.h"
-#include "thirdeye/core/rigid3.h"
+#include "core/camera.h"
+#include "core/rigid3.h"
 
 namespace thirdeye {
 

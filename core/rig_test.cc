@@ -1,4 +1,4 @@
-#include "thirdeye/core/rig.h"
+#include "core/rig.h"
 
 #include <gtest/gtest.h>
 

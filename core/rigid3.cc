@@ -1,4 +1,4 @@
-#include "thirdeye/core/rigid3.h"
+#include "core/rigid3.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "thirdeye/core/testing.h"
+#include "core/testing.h"
 
 #include <unistd.h>
 

@@ -1,9 +1,9 @@
-#include "thirdeye/eval/degradation.h"
+#include "eval/degradation.h"
 
 #include <cmath>
 #include <random>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

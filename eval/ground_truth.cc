@@ -1,13 +1,13 @@
-#include "thirdeye/eval/ground_truth.h"
+#include "eval/ground_truth.h"
 
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/image.h"
 
 namespace thirdeye {
 

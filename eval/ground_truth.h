@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "thirdeye/io/triplet.h"
+#include "io/triplet.h"
 
 namespace thirdeye {
 

@@ -1,14 +1,14 @@
-#include "thirdeye/eval/ground_truth.h"
+#include "eval/ground_truth.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/eval/degradation.h"
-#include "thirdeye/io/middlebury.h"
+#include "core/error.h"
+#include "core/testing.h"
+#include "eval/degradation.h"
+#include "io/middlebury.h"
 
 namespace thirdeye {
 namespace {

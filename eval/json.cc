@@ -1,4 +1,4 @@
-#include "thirdeye/eval/json.h"
+#include "eval/json.h"
 
 #include <cmath>
 #include <sstream>

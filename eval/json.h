@@ -4,10 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "thirdeye/eval/ground_truth.h"
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/eval/statistics.h"
-#include "thirdeye/eval/validation.h"
+#include "eval/ground_truth.h"
+#include "eval/prediction_error.h"
+#include "eval/statistics.h"
+#include "eval/validation.h"
 
 namespace thirdeye {
 

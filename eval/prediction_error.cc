@@ -1,4 +1,4 @@
-#include "thirdeye/eval/prediction_error.h"
+#include "eval/prediction_error.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <optional>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/image_io.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "io/image_io.h"
 
 namespace thirdeye {
 

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/params.h"
-#include "thirdeye/core/rig.h"
+#include "core/params.h"
+#include "core/rig.h"
 
 namespace thirdeye {
 

@@ -1,15 +1,15 @@
-#include "thirdeye/eval/prediction_error.h"
+#include "eval/prediction_error.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/eval/degradation.h"
-#include "thirdeye/io/middlebury.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/testing.h"
+#include "eval/degradation.h"
+#include "io/middlebury.h"
 
 namespace thirdeye {
 namespace {

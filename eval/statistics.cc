@@ -1,4 +1,4 @@
-#include "thirdeye/eval/statistics.h"
+#include "eval/statistics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <numeric>
 #include <random>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

@@ -1,10 +1,10 @@
-#include "thirdeye/eval/statistics.h"
+#include "eval/statistics.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/eval/statistics.h"
+#include "eval/statistics.h"
 
 namespace thirdeye {
 

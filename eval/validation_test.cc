@@ -1,9 +1,9 @@
-#include "thirdeye/eval/validation.h"
+#include "eval/validation.h"
 
 #include <gtest/gtest.h>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/eval/json.h"
+#include "core/error.h"
+#include "eval/json.h"
 
 namespace thirdeye {
 namespace {

@@ -1,5 +1,5 @@
 # Experiments: configs, job plans, the isolated job runner and the report.
-set(THIRDEYE_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/thirdeye/experiments/version_info.h)
+set(THIRDEYE_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/experiments/version_info.h)
 add_custom_target(thirdeye_version_info
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${THIRDEYE_VERSION_HEADER}
           -P ${CMAKE_SOURCE_DIR}/cmake/WriteVersionInfo.cmake

@@ -1,12 +1,12 @@
-#include "thirdeye/experiments/config.h"
+#include "experiments/config.h"
 
 #include <cstdlib>
 #include <filesystem>
 #include <set>
 
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/matchers/registry.h"
+#include "eval/prediction_error.h"
+#include "io/yaml_config.h"
+#include "matchers/registry.h"
 
 namespace fs = std::filesystem;
 

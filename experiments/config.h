@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::experiments {
 

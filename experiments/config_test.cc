@@ -1,12 +1,12 @@
-#include "thirdeye/experiments/config.h"
+#include "experiments/config.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 
-#include "thirdeye/core/testing.h"
-#include "thirdeye/experiments/test_configs.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/testing.h"
+#include "experiments/test_configs.h"
+#include "matchers/registry.h"
 
 namespace thirdeye::experiments {
 namespace {

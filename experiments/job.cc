@@ -1,4 +1,4 @@
-#include "thirdeye/experiments/job.h"
+#include "experiments/job.h"
 
 #include <fnmatch.h>
 #include <sys/resource.h>
@@ -12,15 +12,15 @@
 #include <thread>
 #include <vector>
 
-#include "thirdeye/eval/ground_truth.h"
-#include "thirdeye/eval/json.h"
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/experiments/plan.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/io/synthetic.h"
-#include "thirdeye/io/visualize.h"
-#include "thirdeye/matchers/registry.h"
+#include "eval/ground_truth.h"
+#include "eval/json.h"
+#include "eval/prediction_error.h"
+#include "experiments/plan.h"
+#include "io/image_io.h"
+#include "io/middlebury.h"
+#include "io/synthetic.h"
+#include "io/visualize.h"
+#include "matchers/registry.h"
 
 namespace fs = std::filesystem;
 

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "thirdeye/io/triplet.h"
+#include "io/triplet.h"
 
 namespace thirdeye::experiments {
 

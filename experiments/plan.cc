@@ -1,4 +1,4 @@
-#include "thirdeye/experiments/plan.h"
+#include "experiments/plan.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,14 +6,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "thirdeye/core/hash.h"
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/experiments/job.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/hash.h"
+#include "eval/prediction_error.h"
+#include "experiments/job.h"
+#include "io/middlebury.h"
+#include "io/yaml_config.h"
+#include "matchers/registry.h"
 #ifdef THIRDEYE_HAVE_RENDERER
-#include "thirdeye/renderer/config.h"
+#include "renderer/config.h"
 #endif
 
 namespace fs = std::filesystem;

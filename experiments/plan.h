@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/experiments/config.h"
+#include "experiments/config.h"
 
 namespace thirdeye::experiments {
 

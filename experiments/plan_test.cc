@@ -1,11 +1,11 @@
-#include "thirdeye/experiments/plan.h"
+#include "experiments/plan.h"
 
 #include <gtest/gtest.h>
 
 #include <set>
 
-#include "thirdeye/core/testing.h"
-#include "thirdeye/experiments/test_configs.h"
+#include "core/testing.h"
+#include "experiments/test_configs.h"
 
 namespace thirdeye::experiments {
 namespace {

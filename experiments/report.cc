@@ -1,4 +1,4 @@
-#include "thirdeye/experiments/report.h"
+#include "experiments/report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,15 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/hash.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/eval/json.h"
-#include "thirdeye/eval/statistics.h"
-#include "thirdeye/eval/validation.h"
-#include "thirdeye/experiments/job.h"
-#include "thirdeye/experiments/plan.h"
-#include "thirdeye/io/image_io.h"
+#include "core/error.h"
+#include "core/hash.h"
+#include "core/log.h"
+#include "eval/json.h"
+#include "eval/statistics.h"
+#include "eval/validation.h"
+#include "experiments/job.h"
+#include "experiments/plan.h"
+#include "io/image_io.h"
 
 namespace fs = std::filesystem;
 

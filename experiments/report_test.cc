@@ -1,7 +1,7 @@
 // The runner in-process (no worker processes) and the report built from its
 // records: resuming, recomputing what changed, and tables that follow from
 // the records.
-#include "thirdeye/experiments/report.h"
+#include "experiments/report.h"
 
 #include <gtest/gtest.h>
 
@@ -9,11 +9,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "thirdeye/core/progress.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/experiments/job.h"
-#include "thirdeye/experiments/runner.h"
-#include "thirdeye/experiments/test_configs.h"
+#include "core/progress.h"
+#include "core/testing.h"
+#include "experiments/job.h"
+#include "experiments/runner.h"
+#include "experiments/test_configs.h"
 
 namespace fs = std::filesystem;
 

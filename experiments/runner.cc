@@ -1,4 +1,4 @@
-#include "thirdeye/experiments/runner.h"
+#include "experiments/runner.h"
 
 #include <fcntl.h>
 #include <sys/prctl.h>
@@ -16,17 +16,17 @@
 #include <map>
 #include <thread>
 
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/experiments/job.h"
-#include "thirdeye/experiments/version_info.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "experiments/job.h"
+#include "experiments/version_info.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
 #ifdef THIRDEYE_HAVE_RENDERER
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/config.h"
-#include "thirdeye/renderer/render.h"
+#include "io/yaml_config.h"
+#include "renderer/config.h"
+#include "renderer/render.h"
 #endif
 
 namespace fs = std::filesystem;

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/experiments/config.h"
-#include "thirdeye/experiments/plan.h"
+#include "experiments/config.h"
+#include "experiments/plan.h"
 
 namespace thirdeye::experiments {
 

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <string>
 
-#include "thirdeye/core/testing.h"
+#include "core/testing.h"
 
 namespace thirdeye::experiments::testing {
 

@@ -24,7 +24,7 @@ thirdeye_add_fuzzer(fuzz_image SOURCES image_fuzzer.cc DEPS thirdeye_io)
 # The pre-detected-points readers live in the calib module, whose library
 # needs Ceres; the readers themselves need only OpenCV, so their sources are
 # compiled in directly (keeps the fuzz build to core + io).
-set(CALIB_DIR ${CMAKE_SOURCE_DIR}/src/thirdeye/calib)
+set(CALIB_DIR ${CMAKE_SOURCE_DIR}/calib)
 thirdeye_add_fuzzer(fuzz_points
   SOURCES points_fuzzer.cc ${CALIB_DIR}/board.cc ${CALIB_DIR}/detect.cc ${CALIB_DIR}/observations.cc
           ${CALIB_DIR}/sources.cc

@@ -6,8 +6,8 @@
 #include <string_view>
 
 #include "fuzz_util.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/yaml_config.h"
+#include "core/error.h"
+#include "io/yaml_config.h"
 
 namespace {
 

@@ -4,8 +4,8 @@
 #include <string_view>
 
 #include "fuzz_util.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/image_io.h"
+#include "core/error.h"
+#include "io/image_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto path = thirdeye::fuzz::ScratchDir() / "input.pfm";

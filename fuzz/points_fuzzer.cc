@@ -7,9 +7,9 @@
 #include <string_view>
 
 #include "fuzz_util.h"
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/calib/sources.h"
-#include "thirdeye/core/error.h"
+#include "calib/detect.h"
+#include "calib/sources.h"
+#include "core/error.h"
 
 namespace {
 

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "fuzz_util.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/config.h"
+#include "core/error.h"
+#include "io/yaml_config.h"
+#include "renderer/config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

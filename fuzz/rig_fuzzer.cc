@@ -6,9 +6,9 @@
 #include <string>
 
 #include "fuzz_util.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/io/yaml_config.h"
+#include "core/error.h"
+#include "io/rig_io.h"
+#include "io/yaml_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -7,9 +7,9 @@
 #include <opencv2/core.hpp>
 
 #include "fuzz_util.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/triplet.h"
+#include "core/error.h"
+#include "io/image_io.h"
+#include "io/triplet.h"
 
 namespace fs = std::filesystem;
 

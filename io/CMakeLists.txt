@@ -1,7 +1,7 @@
 # Every use of OpenImageIO is in this plugin, loaded on first need
 # (oiio_module.h): linking it would cost every process ~260 shared libraries.
 add_library(thirdeye_oiio MODULE oiio_module.cc)
-target_include_directories(thirdeye_oiio PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(thirdeye_oiio PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(thirdeye_oiio PRIVATE OpenImageIO::OpenImageIO opencv_core thirdeye_warnings)
 set_target_properties(thirdeye_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

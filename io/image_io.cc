@@ -1,4 +1,4 @@
-#include "thirdeye/io/image_io.h"
+#include "io/image_io.h"
 
 #include <unistd.h>
 
@@ -12,9 +12,9 @@
 #include <limits>
 #include <sstream>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/native_codecs.h"
-#include "thirdeye/io/oiio_module.h"
+#include "core/error.h"
+#include "io/native_codecs.h"
+#include "io/oiio_module.h"
 
 namespace fs = std::filesystem;
 

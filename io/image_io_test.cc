@@ -1,4 +1,4 @@
-#include "thirdeye/io/image_io.h"
+#include "io/image_io.h"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 #include <iterator>
 #include <limits>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/oiio_module.h"
+#include "core/error.h"
+#include "core/testing.h"
+#include "io/oiio_module.h"
 
 namespace fs = std::filesystem;
 

@@ -1,12 +1,12 @@
-#include "thirdeye/io/middlebury.h"
+#include "io/middlebury.h"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/image_io.h"
+#include "core/error.h"
+#include "io/image_io.h"
 
 namespace fs = std::filesystem;
 

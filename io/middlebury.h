@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "thirdeye/io/triplet.h"
+#include "io/triplet.h"
 
 namespace thirdeye {
 

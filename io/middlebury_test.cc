@@ -1,11 +1,11 @@
-#include "thirdeye/io/middlebury.h"
+#include "io/middlebury.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/testing.h"
+#include "core/error.h"
+#include "core/testing.h"
 
 namespace thirdeye {
 namespace {

@@ -1,4 +1,4 @@
-#include "thirdeye/io/native_codecs.h"
+#include "io/native_codecs.h"
 
 #include <png.h>
 

@@ -6,8 +6,8 @@
 #include <mutex>
 #include <vector>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/io/oiio_module.h"
+#include "core/error.h"
+#include "io/oiio_module.h"
 
 namespace fs = std::filesystem;
 

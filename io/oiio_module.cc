@@ -1,7 +1,7 @@
 // libthirdeye_oiio.so: image files through OpenImageIO, for the formats the
 // io module does not decode itself. Built as a MODULE and loaded by
 // OiioModule() (oiio_loader.cc) on first use.
-#include "thirdeye/io/oiio_module.h"
+#include "io/oiio_module.h"
 
 #include <OpenImageIO/imageio.h>
 

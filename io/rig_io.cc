@@ -1,4 +1,4 @@
-#include "thirdeye/io/rig_io.h"
+#include "io/rig_io.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,8 +7,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/yaml_config.h"
+#include "io/image_io.h"
+#include "io/yaml_config.h"
 
 namespace thirdeye {
 

@@ -21,7 +21,7 @@
 
 #include <string>
 
-#include "thirdeye/core/rig.h"
+#include "core/rig.h"
 
 namespace thirdeye {
 

@@ -1,10 +1,10 @@
-#include "thirdeye/io/rig_io.h"
+#include "io/rig_io.h"
 
 #include <gtest/gtest.h>
 
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/yaml_config.h"
+#include "core/testing.h"
+#include "io/image_io.h"
+#include "io/yaml_config.h"
 
 namespace thirdeye {
 namespace {

@@ -1,12 +1,12 @@
-#include "thirdeye/io/synthetic.h"
+#include "io/synthetic.h"
 
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <random>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/parallel.h"
+#include "core/error.h"
+#include "core/parallel.h"
 
 namespace thirdeye {
 

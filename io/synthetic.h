@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "thirdeye/io/triplet.h"
+#include "io/triplet.h"
 
 namespace thirdeye {
 

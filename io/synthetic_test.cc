@@ -1,10 +1,10 @@
-#include "thirdeye/io/synthetic.h"
+#include "io/synthetic.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "thirdeye/core/image.h"
+#include "core/image.h"
 
 namespace thirdeye {
 namespace {

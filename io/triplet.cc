@@ -1,4 +1,4 @@
-#include "thirdeye/io/triplet.h"
+#include "io/triplet.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <iomanip>
 #include <sstream>
 
-#include "thirdeye/core/image.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/io/yaml_config.h"
+#include "core/image.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
+#include "io/yaml_config.h"
 
 namespace fs = std::filesystem;
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/rig.h"
+#include "core/error.h"
+#include "core/rig.h"
 
 namespace thirdeye {
 

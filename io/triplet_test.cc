@@ -1,14 +1,14 @@
-#include "thirdeye/io/triplet.h"
+#include "io/triplet.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <limits>
 
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
+#include "core/image.h"
+#include "core/testing.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
 
 namespace fs = std::filesystem;
 

@@ -1,9 +1,9 @@
-#include "thirdeye/io/visualize.h"
+#include "io/visualize.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

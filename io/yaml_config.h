@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye {
 

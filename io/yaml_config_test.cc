@@ -1,4 +1,4 @@
-#include "thirdeye/io/yaml_config.h"
+#include "io/yaml_config.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The one place where built-in matchers are registered, in the study's order
 // of families. Each family defines its Register* function in its own file.
-#include "thirdeye/matchers/registry.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/elas.h"
+#include "matchers/elas.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,12 +13,12 @@
 #include <emmintrin.h>
 #endif
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 

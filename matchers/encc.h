@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "thirdeye/matchers/matcher.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/encc.h"
+#include "matchers/encc.h"
 
 #include <gtest/gtest.h>
 
@@ -8,12 +8,12 @@
 #include <random>
 #include <vector>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/testing.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 namespace {

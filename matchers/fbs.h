@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "thirdeye/matchers/matcher.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/fbs.h"
+#include "matchers/fbs.h"
 
 #include <gtest/gtest.h>
 
@@ -7,12 +7,12 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/testing.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 namespace {

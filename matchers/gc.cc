@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/gc.h"
+#include "matchers/gc.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <random>
 
 #include "maxflow.h"  // Debian libmaxflow-dev (pkg-config maxflow)
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 namespace {

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/matchers/matcher.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/gcs.h"
+#include "matchers/gcs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +9,10 @@
 #include <queue>
 #include <vector>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 

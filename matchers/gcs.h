@@ -10,7 +10,7 @@
 
 #include <string>
 
-#include "thirdeye/matchers/matcher.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

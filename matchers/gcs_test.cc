@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/gcs.h"
+#include "matchers/gcs.h"
 
 #include <gtest/gtest.h>
 
@@ -8,12 +8,12 @@
 #include <opencv2/stereo/quasi_dense_stereo.hpp>
 #include <random>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
-#include "thirdeye/matchers/test_util.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/testing.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace thirdeye {
 namespace {

@@ -14,7 +14,7 @@
 
 #include <string>
 
-#include "thirdeye/matchers/matcher.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/gem.h"
+#include "matchers/gem.h"
 
 #include <gtest/gtest.h>
 
@@ -6,13 +6,13 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
-#include "thirdeye/matchers/test_util.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/testing.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace thirdeye {
 

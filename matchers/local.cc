@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/local.h"
+#include "matchers/local.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <type_traits>
 #include <vector>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/disparity_ops.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 

@@ -12,10 +12,10 @@
 #include <map>
 #include <string>
 
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/synthetic.h"
-#include "thirdeye/matchers/local.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/parallel.h"
+#include "io/synthetic.h"
+#include "matchers/local.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 namespace {

@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/local.h"
+#include "matchers/local.h"
 
 #include <gtest/gtest.h>
 
@@ -7,12 +7,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/registry.h"
-#include "thirdeye/matchers/test_util.h"
+#include "core/disparity_ops.h"
+#include "core/parallel.h"
+#include "core/testing.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace thirdeye {
 namespace {

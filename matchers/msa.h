@@ -18,8 +18,8 @@
 
 #include <string>
 
-#include "thirdeye/core/params.h"
-#include "thirdeye/matchers/matcher.h"
+#include "core/params.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

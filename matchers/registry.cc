@@ -1,10 +1,10 @@
-#include "thirdeye/matchers/registry.h"
+#include "matchers/registry.h"
 
 #include <cmath>
 #include <mutex>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
+#include "core/error.h"
+#include "core/image.h"
 
 namespace thirdeye {
 

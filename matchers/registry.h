@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/params.h"
-#include "thirdeye/matchers/matcher.h"
+#include "core/params.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye {
 

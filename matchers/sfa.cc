@@ -1,4 +1,4 @@
-#include "thirdeye/matchers/sfa.h"
+#include "matchers/sfa.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,11 +10,11 @@
 #include <utility>
 #include <vector>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "matchers/registry.h"
 
 namespace thirdeye {
 

@@ -9,9 +9,9 @@
 #include <random>
 #include <string>
 
-#include "thirdeye/core/disparity_ops.h"
-#include "thirdeye/io/middlebury.h"
-#include "thirdeye/matchers/matcher.h"
+#include "core/disparity_ops.h"
+#include "io/middlebury.h"
+#include "matchers/matcher.h"
 
 namespace thirdeye::testing {
 

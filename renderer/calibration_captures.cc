@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/calibration_captures.h"
+#include "renderer/calibration_captures.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -6,14 +6,14 @@
 #include <iomanip>
 #include <sstream>
 
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/renderer/config.h"
-#include "thirdeye/renderer/random.h"
-#include "thirdeye/renderer/texture.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
+#include "renderer/config.h"
+#include "renderer/random.h"
+#include "renderer/texture.h"
 
 namespace fs = std::filesystem;
 

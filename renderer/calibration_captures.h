@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/rig.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/sensor.h"
+#include "core/rig.h"
+#include "io/yaml_config.h"
+#include "renderer/sensor.h"
 
 namespace thirdeye::render {
 

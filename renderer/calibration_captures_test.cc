@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/calibration_captures.h"
+#include "renderer/calibration_captures.h"
 
 #include <gtest/gtest.h>
 
@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
+#include "core/image.h"
+#include "core/progress.h"
+#include "core/testing.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
 
 namespace thirdeye::render {
 namespace {

@@ -1,8 +1,8 @@
-#include "thirdeye/renderer/color.h"
+#include "renderer/color.h"
 
 #include <cmath>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::render {
 namespace {

@@ -1,10 +1,10 @@
-#include "thirdeye/renderer/color.h"
+#include "renderer/color.h"
 
 #include <gtest/gtest.h>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/renderer/sensor.h"
-#include "thirdeye/renderer/texture.h"
+#include "core/error.h"
+#include "renderer/sensor.h"
+#include "renderer/texture.h"
 
 namespace thirdeye::render {
 namespace {

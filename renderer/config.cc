@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/config.h"
+#include "renderer/config.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -9,8 +9,8 @@
 #include <tiny_obj_loader.h>
 #endif
 
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/renderer/random.h"
+#include "io/rig_io.h"
+#include "renderer/random.h"
 
 namespace thirdeye::render {
 namespace {

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/render.h"
+#include "io/yaml_config.h"
+#include "renderer/render.h"
 
 namespace thirdeye::render {
 

@@ -1,12 +1,12 @@
-#include "thirdeye/renderer/config.h"
+#include "renderer/config.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "thirdeye/core/testing.h"
-#include "thirdeye/renderer/calibration_captures.h"
+#include "core/testing.h"
+#include "renderer/calibration_captures.h"
 
 namespace thirdeye::render {
 namespace {

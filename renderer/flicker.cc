@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/flicker.h"
+#include "renderer/flicker.h"
 
 #include <cmath>
 #include <cstring>

@@ -1,10 +1,10 @@
-#include "thirdeye/renderer/ground_truth.h"
+#include "renderer/ground_truth.h"
 
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
-#include "thirdeye/core/parallel.h"
+#include "core/parallel.h"
 
 namespace thirdeye::render {
 

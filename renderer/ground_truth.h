@@ -5,10 +5,10 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "thirdeye/core/camera.h"
-#include "thirdeye/core/rigid3.h"
-#include "thirdeye/io/triplet.h"
-#include "thirdeye/renderer/raytracer.h"
+#include "core/camera.h"
+#include "core/rigid3.h"
+#include "io/triplet.h"
+#include "renderer/raytracer.h"
 
 namespace thirdeye::render {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/integrator.h"
+#include "renderer/integrator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <emmintrin.h>
 #endif
 
-#include "thirdeye/core/parallel.h"
+#include "core/parallel.h"
 
 namespace thirdeye::render {
 namespace {

@@ -21,8 +21,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "thirdeye/renderer/random.h"
-#include "thirdeye/renderer/raytracer.h"
+#include "renderer/random.h"
+#include "renderer/raytracer.h"
 
 namespace thirdeye::render {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/raytracer.h"
+#include "renderer/raytracer.h"
 
 #include <embree3/rtcore.h>
 
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/error.h"
+#include "core/error.h"
 
 namespace thirdeye::render {
 namespace {

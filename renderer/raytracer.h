@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "thirdeye/renderer/scene.h"
+#include "renderer/scene.h"
 
 namespace thirdeye::render {
 

@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/render.h"
+#include "renderer/render.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -10,10 +10,10 @@
 #include <mutex>
 #include <sstream>
 
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/renderer/random.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "io/rig_io.h"
+#include "renderer/random.h"
 
 namespace thirdeye::render {
 namespace {

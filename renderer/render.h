@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/core/progress.h"
-#include "thirdeye/core/rig.h"
-#include "thirdeye/io/triplet.h"
-#include "thirdeye/renderer/ground_truth.h"
-#include "thirdeye/renderer/integrator.h"
-#include "thirdeye/renderer/scene.h"
-#include "thirdeye/renderer/sensor.h"
+#include "core/progress.h"
+#include "core/rig.h"
+#include "io/triplet.h"
+#include "renderer/ground_truth.h"
+#include "renderer/integrator.h"
+#include "renderer/scene.h"
+#include "renderer/sensor.h"
 
 namespace thirdeye::render {
 

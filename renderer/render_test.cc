@@ -1,17 +1,17 @@
 // Analytic scenes with known answers (issue 4, item 9).
-#include "thirdeye/renderer/render.h"
+#include "renderer/render.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cmath>
 
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/yaml_config.h"
-#include "thirdeye/renderer/flicker.h"
-#include "thirdeye/renderer/validate.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "core/testing.h"
+#include "io/yaml_config.h"
+#include "renderer/flicker.h"
+#include "renderer/validate.h"
 
 namespace thirdeye::render {
 namespace {

@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/scene.h"
+#include "renderer/scene.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "thirdeye/renderer/color.h"
-#include "thirdeye/renderer/flicker.h"
-#include "thirdeye/renderer/texture.h"
+#include "renderer/color.h"
+#include "renderer/flicker.h"
+#include "renderer/texture.h"
 
 namespace thirdeye::render {
 

@@ -1,12 +1,12 @@
-#include "thirdeye/renderer/sensor.h"
+#include "renderer/sensor.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/renderer/color.h"
-#include "thirdeye/renderer/random.h"
+#include "core/image.h"
+#include "core/parallel.h"
+#include "renderer/color.h"
+#include "renderer/random.h"
 
 namespace thirdeye::render {
 namespace {

@@ -1,4 +1,4 @@
-#include "thirdeye/renderer/texture.h"
+#include "renderer/texture.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <xmmintrin.h>
 #endif
 
-#include "thirdeye/renderer/random.h"
+#include "renderer/random.h"
 
 namespace thirdeye::render {
 namespace {

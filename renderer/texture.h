@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "thirdeye/renderer/color.h"
+#include "renderer/color.h"
 
 namespace thirdeye::render {
 

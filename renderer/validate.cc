@@ -1,9 +1,9 @@
-#include "thirdeye/renderer/validate.h"
+#include "renderer/validate.h"
 
 #include <cmath>
 
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
+#include "core/error.h"
+#include "core/image.h"
 
 namespace thirdeye::render {
 

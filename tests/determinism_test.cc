@@ -7,12 +7,12 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "thirdeye/core/parallel.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "matchers/registry.h"
 #ifdef THIRDEYE_HAVE_RENDERER
-#include "thirdeye/renderer/config.h"
-#include "thirdeye/renderer/render.h"
+#include "renderer/config.h"
+#include "renderer/render.h"
 #endif
 
 namespace thirdeye {

@@ -3,7 +3,7 @@
 // (or --points NAME=FILE with --image-size NAME=WxH for pre-detected points;
 // --pattern acircles for OpenCV's asymmetric circle grid, --square its spacing).
 // Writes rig.yaml, a readable report and a residual plot beside it.
-#include "thirdeye/calib/calibrate.h"
+#include "calib/calibrate.h"
 
 #include <algorithm>
 #include <map>
@@ -14,14 +14,14 @@
 #include <vector>
 
 #include "commands/commands.h"
-#include "thirdeye/calib/rectify.h"
-#include "thirdeye/calib/report.h"
-#include "thirdeye/calib/sources.h"
-#include "thirdeye/calib/uncertainty.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
+#include "calib/rectify.h"
+#include "calib/report.h"
+#include "calib/sources.h"
+#include "calib/uncertainty.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
 
 namespace thirdeye::app {
 namespace {

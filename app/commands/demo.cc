@@ -10,16 +10,16 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/core/progress.h"
-#include "thirdeye/eval/ground_truth.h"
-#include "thirdeye/eval/json.h"
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/eval/statistics.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/io/synthetic.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/log.h"
+#include "core/progress.h"
+#include "eval/ground_truth.h"
+#include "eval/json.h"
+#include "eval/prediction_error.h"
+#include "eval/statistics.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
+#include "io/synthetic.h"
+#include "matchers/registry.h"
 
 namespace fs = std::filesystem;
 

@@ -7,15 +7,15 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/eval/ground_truth.h"
-#include "thirdeye/eval/json.h"
-#include "thirdeye/eval/prediction_error.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/log.h"
+#include "eval/ground_truth.h"
+#include "eval/json.h"
+#include "eval/prediction_error.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
+#include "matchers/registry.h"
 
 namespace thirdeye::app {
 

@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.h"
-#include "thirdeye/matchers/registry.h"
+#include "matchers/registry.h"
 
 namespace thirdeye::app {
 

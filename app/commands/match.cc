@@ -4,12 +4,12 @@
 #include <filesystem>
 
 #include "commands/commands.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/visualize.h"
-#include "thirdeye/matchers/registry.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/log.h"
+#include "io/image_io.h"
+#include "io/visualize.h"
+#include "matchers/registry.h"
 
 namespace thirdeye::app {
 

@@ -2,7 +2,7 @@
 // Turns raw captures of a calibrated rig into a triplet directory: the pair
 // rectified with the rig's stereoRectify maps, the third view left raw (its
 // intrinsics and pose in the rectified-left frame are in rig.yaml's triplet).
-#include "thirdeye/calib/rectify.h"
+#include "calib/rectify.h"
 
 #include <filesystem>
 #include <map>
@@ -11,12 +11,12 @@
 #include <string>
 
 #include "commands/commands.h"
-#include "thirdeye/calib/detect.h"
-#include "thirdeye/core/error.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/io/image_io.h"
-#include "thirdeye/io/rig_io.h"
-#include "thirdeye/io/triplet.h"
+#include "calib/detect.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "io/image_io.h"
+#include "io/rig_io.h"
+#include "io/triplet.h"
 
 namespace thirdeye::app {
 

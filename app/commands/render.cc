@@ -1,16 +1,16 @@
 // thirdeye render CONFIG --out DIR [--frames N] [--set key=value]...
 // Renders synthetic triplets with ground truth (or, for a config with
 // `mode: calibration`, checkerboard captures with the true rig).
-#include "thirdeye/renderer/render.h"
+#include "renderer/render.h"
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands/commands.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/renderer/calibration_captures.h"
-#include "thirdeye/renderer/config.h"
+#include "core/log.h"
+#include "renderer/calibration_captures.h"
+#include "renderer/config.h"
 
 namespace thirdeye::app {
 

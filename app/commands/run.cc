@@ -7,12 +7,12 @@
 #include <vector>
 
 #include "commands/commands.h"
-#include "thirdeye/core/log.h"
-#include "thirdeye/experiments/config.h"
-#include "thirdeye/experiments/job.h"
-#include "thirdeye/experiments/plan.h"
-#include "thirdeye/experiments/report.h"
-#include "thirdeye/experiments/runner.h"
+#include "core/log.h"
+#include "experiments/config.h"
+#include "experiments/job.h"
+#include "experiments/plan.h"
+#include "experiments/report.h"
+#include "experiments/runner.h"
 
 namespace fs = std::filesystem;
 

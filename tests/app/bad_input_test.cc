@@ -14,8 +14,8 @@
 #include <string>
 
 #include "cli_util.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/image_io.h"
+#include "core/testing.h"
+#include "io/image_io.h"
 
 namespace fs = std::filesystem;
 

@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
-#include "thirdeye/core/image.h"
-#include "thirdeye/core/testing.h"
-#include "thirdeye/io/image_io.h"
+#include "core/image.h"
+#include "core/testing.h"
+#include "io/image_io.h"
 
 namespace fs = std::filesystem;
 

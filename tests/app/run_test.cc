@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "cli_util.h"
-#include "thirdeye/core/testing.h"
+#include "core/testing.h"
 
 namespace fs = std::filesystem;
 
