@@ -49,3 +49,17 @@ if(TARGET thirdeye_matchers AND TARGET thirdeye_io)
                         nlohmann_json::nlohmann_json thirdeye_warnings)
 endif()
 # --- end fast_bench ---
+# --- metric_study (candidate prediction errors re-scored from saved disparities) ---
+if(TARGET thirdeye_experiments)
+  add_executable(metric_study metric_study.cc)
+  target_link_libraries(metric_study PRIVATE thirdeye_experiments thirdeye_eval CLI11::CLI11
+                        nlohmann_json::nlohmann_json thirdeye_warnings)
+endif()
+# --- end metric_study ---
+# --- metric_bench (prediction error cost per megapixel vs the cheapest matcher) ---
+if(TARGET thirdeye_eval AND TARGET thirdeye_matchers)
+  add_executable(metric_bench metric_bench.cc)
+  target_link_libraries(metric_bench PRIVATE thirdeye_eval thirdeye_matchers thirdeye_io
+                        benchmark::benchmark thirdeye_warnings)
+endif()
+# --- end metric_bench ---

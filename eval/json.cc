@@ -36,6 +36,7 @@ nlohmann::json ToJson(const PredictionErrorResult& r) {
   j["invalid_disparity"] = r.invalid_disparity;
   j["outside_third"] = r.outside_third;
   j["incomplete_window"] = r.incomplete_window;
+  j["uninformative"] = r.uninformative;
   j["mean_error"] = Num(r.mean_error);
   j["rms_error"] = Num(r.rms_error);
   j["covered_fraction"] = Num(r.covered_fraction);

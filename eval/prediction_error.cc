@@ -323,9 +323,10 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   cv::Mat def64;
   defined.convertTo(def64, CV_64F, 1.0 / 255.0);
   const cv::Mat def_count = WindowSum(def64, r);
-  const cv::Mat in_image = WindowSum(cv::Mat::ones(h, w, CV_64F), r);
-  auto complete = [&](int y, int x) {
-    return def_count.at<double>(y, x) >= in_image.at<double>(y, x) - 0.5;
+  auto complete = [&](int y, int x) {  // every window pixel inside the image is defined
+    const int in_image = (std::min(h, y + r + 1) - std::max(0, y - r)) *
+                         (std::min(w, x + r + 1) - std::max(0, x - r));
+    return def_count.at<double>(y, x) >= in_image - 0.5;
   };
   auto zeroed = [&](const cv::Mat& m) {
     cv::Mat z;
@@ -436,6 +437,99 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   return out;
 }
 
+// Where each reference pixel's third-view sample lies for its disparity plus
+// `delta`, and the third view sampled there.
+struct InverseWarp {
+  std::vector<cv::Mat> pred;  // NaN where undefined
+  cv::Mat defined;            // CV_8UC1, 255 = predicted
+  cv::Mat why_undefined;      // 1 invalid disparity, 2 outside the third view
+};
+
+// With `zbuf`, pixels hidden in the third view are cleared from `counted`.
+InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Mat& disparity,
+                                   const TripletGeometry& g, double delta,
+                                   const Rendering* zbuf, double visibility_tolerance,
+                                   cv::Mat& counted) {
+  const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows;
+  InverseWarp out;
+  for (size_t c = 0; c < thr.size(); ++c) out.pred.emplace_back(h, w, CV_32F, cv::Scalar(kNaN));
+  out.defined = cv::Mat::zeros(h, w, CV_8U);
+  out.why_undefined = cv::Mat::zeros(h, w, CV_8U);
+  const ThirdProjector project(g);
+  ParallelFor(0, h, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    const float* d = disparity.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      if (!std::isfinite(d[x])) {
+        out.why_undefined.at<uchar>(y, x) = 1;
+        continue;
+      }
+      const ThirdPoint p = project(x, y, static_cast<float>(d[x] + delta));
+      if (!p.valid || !InsideForBilinear(p.x, p.y, w3, h3)) {
+        out.why_undefined.at<uchar>(y, x) = 2;
+        continue;
+      }
+      if (zbuf) {
+        const int qx = static_cast<int>(std::lround(p.x));
+        const int qy = static_cast<int>(std::lround(p.y));
+        const float z = zbuf->zbuffer.at<float>(qy, qx);
+        if (!std::isnan(z) && p.key < z - visibility_tolerance) {
+          counted.at<uchar>(y, x) = 0;  // hidden in the third view
+          continue;
+        }
+      }
+      out.defined.at<uchar>(y, x) = 255;
+      for (size_t c = 0; c < thr.size(); ++c)
+        out.pred[c].at<float>(y, x) = Bilinear(thr[c], p.x, p.y);
+    }
+  });
+  return out;
+}
+
+// The nonzero offsets of the search within +-radius, at most kSearchStep apart.
+std::vector<double> SearchOffsets(double radius) {
+  std::vector<double> out;
+  const int n = static_cast<int>(std::ceil(radius / kSearchStep - 1e-9));
+  for (int j = 1; j <= n; ++j) {
+    out.push_back(radius * j / n);
+    out.push_back(-radius * j / n);
+  }
+  return out;
+}
+
+// Pixels where the reference, displaced by `error` disparity px along the third
+// view's epipolar direction (either way), fails the comparison with itself: a
+// map wrong by that much would be caught there. The direction is the motion of
+// the third-view point per unit of disparity, taken at disparity 0..1 so the
+// set does not depend on the map under test.
+cv::Mat InformativeMask(const std::vector<cv::Mat>& ref, const TripletGeometry& g, double error,
+                        const PredictionErrorOptions& o) {
+  const int w = ref[0].cols, h = ref[0].rows;
+  const ThirdProjector project(g);
+  cv::Mat informative(h, w, CV_8U, cv::Scalar(255));
+  for (const double sign : {1.0, -1.0}) {
+    std::vector<cv::Mat> shifted;
+    for (size_t c = 0; c < ref.size(); ++c) shifted.emplace_back(h, w, CV_32F, cv::Scalar(kNaN));
+    cv::Mat defined = cv::Mat::zeros(h, w, CV_8U);
+    ParallelFor(0, h, [&](int64_t yy) {
+      const int y = static_cast<int>(yy);
+      for (int x = 0; x < w; ++x) {
+        const ThirdPoint p0 = project(x, y, 0.0f), p1 = project(x, y, 1.0f);
+        if (!p0.valid || !p1.valid) continue;
+        const double sx = x + sign * error * (p1.x - p0.x);
+        const double sy = y + sign * error * (p1.y - p0.y);
+        if (!InsideForBilinear(sx, sy, w, h)) continue;
+        defined.at<uchar>(y, x) = 255;
+        for (size_t c = 0; c < ref.size(); ++c)
+          shifted[c].at<float>(y, x) = Bilinear(ref[c], sx, sy);
+      }
+    });
+    const Comparisons self = Compare(shifted, ref, defined, o);
+    informative &= cv::Mat(defined & ~self.accurate);
+  }
+  return informative;
+}
+
 cv::Mat BorderMask(int w, int h, int border) {
   cv::Mat m = cv::Mat::zeros(h, w, CV_8U);
   if (2 * border < w && 2 * border < h)
@@ -510,6 +604,13 @@ std::string PredictionErrorOptions::Check() const {
     why << "visibility_tolerance must be finite and >= 0 (got " << visibility_tolerance << ")";
   else if (!(std::isfinite(discontinuity_gap) && discontinuity_gap > 0))
     why << "discontinuity_gap must be finite and > 0 (got " << discontinuity_gap << ")";
+  else if (!(std::isfinite(search_radius) && search_radius >= 0 && search_radius <= 16))
+    why << "search_radius must lie in [0, 16] px (got " << search_radius << ")";
+  else if (informative && !(std::isfinite(informative_error) && informative_error > search_radius))
+    why << "informative_error must be finite and larger than search_radius (got "
+        << informative_error << " with search_radius " << search_radius << ")";
+  else if (variant == WarpVariant::kForward && (search_radius > 0 || informative))
+    why << "search_radius and informative apply to inverse warping only";
   else if (variant == WarpVariant::kForward && pixel_set != PixelSet::kAll)
     why << "forward warping counts the covered third-view pixels; pixel set must be 'all'";
   return why.str();
@@ -549,6 +650,15 @@ std::vector<ParamSpec> PredictionErrorOptions::Specs() {
                         "visible_third: disparity margin of the z-buffer test (px)", 0, 1e6),
       ParamSpec::Double("discontinuity_gap", d.discontinuity_gap,
                         "neighbours with a larger disparity jump are not joined (px)", 1e-6, 1e6),
+      ParamSpec::Double("search_radius", d.search_radius,
+                        "inverse: accurate when some disparity within +- this (px) predicts the "
+                        "pixel",
+                        0, 16),
+      ParamSpec::Bool("informative", d.informative,
+                      "inverse: count only pixels whose texture would reveal an error of "
+                      "informative_error px"),
+      ParamSpec::Double("informative_error", d.informative_error,
+                        "informative: the disparity error (px) the texture must reveal", 0, 1e6),
   };
 }
 
@@ -568,6 +678,9 @@ PredictionErrorOptions PredictionErrorOptions::FromParams(const ParamSet& p) {
   o.pixel_set = ValueOf(kPixelSets, p.GetString("pixels"));
   o.visibility_tolerance = p.GetDouble("visibility_tolerance");
   o.discontinuity_gap = p.GetDouble("discontinuity_gap");
+  o.search_radius = p.GetDouble("search_radius");
+  o.informative = p.GetBool("informative");
+  o.informative_error = p.GetDouble("informative_error");
   if (auto why = o.Check(); !why.empty()) throw InputError("prediction error options: " + why);
   return o;
 }
@@ -594,6 +707,9 @@ ParamSet PredictionErrorOptions::ToParams() const {
   if (pixel_set != PixelSet::kMask) p.Set("pixels", ToString(pixel_set));
   p.Set("visibility_tolerance", num(visibility_tolerance));
   p.Set("discontinuity_gap", num(discontinuity_gap));
+  p.Set("search_radius", num(search_radius));
+  p.Set("informative", informative ? "true" : "false");
+  p.Set("informative_error", num(informative_error));
   return p;
 }
 
@@ -640,43 +756,31 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
   const std::vector<cv::Mat>* target = nullptr;
   cv::Mat defined, counted, why_undefined;  // why: 1 invalid disparity, 2 outside third
 
+  std::vector<std::vector<cv::Mat>> searched;  // predictions at the other search offsets
+  std::vector<cv::Mat> searched_defined;
   if (o.variant == WarpVariant::kInverse) {
     const int w = reference.cols, h = reference.rows;
-    for (auto& p : pred) p = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
-    defined = cv::Mat::zeros(h, w, CV_8U);
-    why_undefined = cv::Mat::zeros(h, w, CV_8U);
-    const ThirdProjector project(g);
     std::optional<Rendering> zbuf;
     if (o.pixel_set == PixelSet::kVisibleThird)
       zbuf = RenderIntoThird(disparity, g, o.discontinuity_gap, nullptr);
     counted = o.pixel_set == PixelSet::kMask ? (o.mask != 0) : cv::Mat(h, w, CV_8U, 255);
     cv::bitwise_and(counted, BorderMask(w, h, o.border), counted);
-    ParallelFor(0, h, [&](int64_t yy) {
-      const int y = static_cast<int>(yy);
-      const float* d = disparity.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        if (!std::isfinite(d[x])) {
-          why_undefined.at<uchar>(y, x) = 1;
-          continue;
-        }
-        const ThirdPoint p = project(x, y, d[x]);
-        if (!p.valid || !InsideForBilinear(p.x, p.y, third.cols, third.rows)) {
-          why_undefined.at<uchar>(y, x) = 2;
-          continue;
-        }
-        if (zbuf) {
-          const int qx = static_cast<int>(std::lround(p.x));
-          const int qy = static_cast<int>(std::lround(p.y));
-          const float z = zbuf->zbuffer.at<float>(qy, qx);
-          if (!std::isnan(z) && p.key < z - o.visibility_tolerance) {
-            counted.at<uchar>(y, x) = 0;  // hidden in the third view
-            continue;
-          }
-        }
-        defined.at<uchar>(y, x) = 255;
-        for (int c = 0; c < nc; ++c) pred[c].at<float>(y, x) = Bilinear(thr[c], p.x, p.y);
-      }
-    });
+    if (o.informative) {
+      const cv::Mat informative =
+          InformativeMask(ref, g, o.informative_error - o.search_radius, o);
+      res.uninformative = cv::countNonZero(cv::Mat(counted & ~informative));
+      cv::bitwise_and(counted, informative, counted);
+    }
+    InverseWarp warp = WarpThirdIntoReference(thr, disparity, g, 0.0, zbuf ? &*zbuf : nullptr,
+                                              o.visibility_tolerance, counted);
+    pred = std::move(warp.pred);
+    defined = warp.defined;
+    why_undefined = warp.why_undefined;
+    for (const double delta : SearchOffsets(o.search_radius)) {
+      InverseWarp other = WarpThirdIntoReference(thr, disparity, g, delta, nullptr, 0, counted);
+      searched.push_back(std::move(other.pred));
+      searched_defined.push_back(other.defined);
+    }
     target = &ref;
     res.covered_fraction = 0;
   } else {
@@ -696,10 +800,18 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
       res.gain.push_back(a);
       res.offset.push_back(b);
       pred[c] = pred[c] * a + b;
+      for (auto& other : searched) other[c] = other[c] * a + b;
     }
   }
 
-  const Comparisons cmp = Compare(pred, *target, defined, o);
+  Comparisons cmp = Compare(pred, *target, defined, o);
+  // The search: accurate at any offset; the comparison value is the best one.
+  for (size_t i = 0; i < searched.size(); ++i) {
+    const Comparisons other = Compare(searched[i], *target, searched_defined[i], o);
+    cv::bitwise_or(cmp.accurate, other.accurate, cmp.accurate);
+    cv::Mat better = other.value < cmp.value;  // false where either is NaN
+    other.value.copyTo(cmp.value, better | ((cmp.value != cmp.value) & (other.value == other.value)));
+  }
 
   double sum_value = 0, sum_sq = 0;
   int64_t n_value = 0, n_defined = 0;
@@ -713,6 +825,7 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
           if (why_undefined.at<uchar>(y, x) == 1) ++res.invalid_disparity;
           if (why_undefined.at<uchar>(y, x) == 2) ++res.outside_third;
         }
+        if (cmp.accurate.at<uchar>(y, x)) ++res.accurate;  // at another search offset
         continue;
       }
       ++n_defined;

@@ -30,6 +30,8 @@
 namespace thirdeye {
 
 enum class WarpVariant { kInverse, kForward };
+// The disparity step of the search within +-search_radius (px).
+inline constexpr double kSearchStep = 0.25;
 // How the synthesized and the real view are compared in a window.
 enum class Comparison {
   kSad,      // mean (or summed) absolute difference: the paper's eq. 1
@@ -83,6 +85,20 @@ struct PredictionErrorOptions {
   // Forward warping and the visibility z-buffer: neighbours whose disparities
   // differ by at least this are not joined into a surface.
   double discontinuity_gap = 2.0;
+  // Inverse warping: a pixel is accurate when some disparity within
+  // +-search_radius px of its own (sampled every kSearchStep px) predicts it.
+  // The ground truth's bad > 1 px accepts any estimate within 1 px of the
+  // truth; without this, N(t) also rejects those for photometric imprecision
+  // (interpolation, sub-pixel quantisation), which bad1 does not measure.
+  double search_radius = 0;
+  // Inverse warping: count only informative pixels, where the reference
+  // texture would reveal a disparity error of `informative_error` px: the
+  // reference displaced along the third view's epipolar direction by that
+  // error (less search_radius) fails the comparison with itself on both
+  // sides. Elsewhere (flat or edge-parallel texture) any disparity predicts
+  // the third view, so a verdict there says nothing about the map.
+  bool informative = false;
+  double informative_error = 2.0;
   // Keep the synthesized view, error image and accuracy mask in the result.
   bool keep_images = false;
 
@@ -117,6 +133,9 @@ struct PredictionErrorResult {
   int64_t invalid_disparity = 0;  // NaN (or non-finite) disparity
   int64_t outside_third = 0;      // third-view point outside the image or behind the camera
   int64_t incomplete_window = 0;  // kRequireFull and the window was not all defined
+  // Pixels left out of the counted set because their texture cannot reveal an
+  // error (`informative`).
+  int64_t uninformative = 0;
   // Mean of the comparison value over the counted pixels that have one
   // (error for sad/gain_sad, 1 - zncc for zncc, bit fraction for census).
   double mean_error = 0;

@@ -313,6 +313,84 @@ TEST(PredictionError, OptionsRoundTripThroughParams) {
   EXPECT_THROW(PredictionErrorOptions::FromParams(p), InputError);
 }
 
+// The shipped default's behaviour on three small cases that a trustworthy
+// metric must get right, whatever its settings.
+TEST(PredictionErrorDefault, ATexturelessRegionDoesNotRewardAWrongDisparity) {
+  const int w = 120, h = 80;
+  const double k = 2, d = 3;
+  cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+  // A flat band: grey in both views wherever the plane shows it.
+  ref(cv::Rect(40, 0, 40, h)).setTo(128);
+  third(cv::Rect(40 - int(k * d), 0, 40, h)).setTo(128);
+  const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
+  PredictionErrorOptions o;
+  o.border = 10;
+  const cv::Mat right = ConstantDisparity(ref, d);
+  cv::Mat wrong = right.clone();
+  wrong(cv::Rect(46, 0, 28, h)).setTo(d + 2.5);  // wrong inside the band, away from its edges
+  const auto r_right = ComputePredictionError(ref, third, right, g, o);
+  const auto r_wrong = ComputePredictionError(ref, third, wrong, g, o);
+  EXPECT_LE(r_wrong.accurate_percent, r_right.accurate_percent);
+  // The band's interior is no evidence either way: it is left out, not scored.
+  EXPECT_GE(r_right.uninformative, 28 * (h - 2 * o.border));
+  // Wrong on textured pixels instead is seen.
+  cv::Mat wrong_textured = right.clone();
+  wrong_textured(cv::Rect(12, 0, 20, h)).setTo(d + 2.5);
+  EXPECT_LT(ComputePredictionError(ref, third, wrong_textured, g, o).accurate_percent,
+            r_right.accurate_percent - 15);
+}
+
+TEST(PredictionErrorDefault, ABrightnessChangeBetweenTheViewsIsTolerated) {
+  const int w = 120, h = 80;
+  const double k = 2, d = 3;
+  const cv::Mat ref = RenderReference(w, h);
+  const cv::Mat third = RenderCollinearThird(w, h, k, d) * 0.55 + 30;  // exposure and offset
+  const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
+  PredictionErrorOptions o;
+  o.border = 8;
+  EXPECT_GE(ComputePredictionError(ref, third, ConstantDisparity(ref, d), g, o).accurate_percent,
+            99.0);
+}
+
+TEST(PredictionErrorDefault, AOnePixelErrorOnTextureIsDetected) {
+  const int w = 120, h = 80;
+  const double d = 3;
+  for (const double k : {1.0, 2.0, -2.0}) {
+    const cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+    const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
+    PredictionErrorOptions o;
+    o.border = 10;
+    const double exact =
+        ComputePredictionError(ref, third, ConstantDisparity(ref, d), g, o).accurate_percent;
+    EXPECT_GE(exact, 99.0) << "k = " << k;
+    for (const double e : {1.0, -1.0})
+      EXPECT_LT(
+          ComputePredictionError(ref, third, ConstantDisparity(ref, d + e), g, o).accurate_percent,
+          50.0)
+          << "k = " << k << ", error " << e;
+  }
+}
+
+TEST(PredictionError, SearchAcceptsNearbyDisparitiesOnly) {
+  const int w = 120, h = 80;
+  const double k = 2, d = 3;
+  const cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+  const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
+  PredictionErrorOptions o = PlainSad();
+  o.border = 10;
+  const auto n = [&](double err) {
+    return ComputePredictionError(ref, third, ConstantDisparity(ref, d + err), g, o)
+        .accurate_percent;
+  };
+  const double quarter_off = n(0.25);
+  o.search_radius = 0.25;
+  EXPECT_DOUBLE_EQ(n(0.25), 100.0);
+  EXPECT_GT(n(0.25), quarter_off);
+  EXPECT_LT(n(1.5), 30.0);
+  o.variant = WarpVariant::kForward;
+  EXPECT_FALSE(o.Check().empty());
+}
+
 // Issue 2's check on real data: the ground truth of Tsukuba col3 predicts col5
 // (offset 2) far better than an all-zero disparity.
 TEST(PredictionErrorRealData, TsukubaGroundTruthBeatsZeros) {
