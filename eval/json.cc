@@ -98,6 +98,12 @@ nlohmann::json ToJson(const ValidationReport& r) {
   j["best_agreement"] = Num(r.best_agreement);
   j["spearman_of_means"] = Num(r.spearman_of_means);
   j["kendall_of_means"] = Num(r.kendall_of_means);
+  j["best_mean_prediction"] = r.best_mean_prediction;
+  j["best_mean_ground_truth"] = r.best_mean_ground_truth;
+  j["decisive"] = {{"gap", r.decisive_gap},
+                   {"pairs", r.decisive_pairs},
+                   {"agreement", Num(r.decisive_agreement)},
+                   {"interval", ToJson(r.decisive_interval)}};
   j["entries"] = r.entries;
   j["frames"] = nlohmann::json::array();
   for (const auto& f : r.frames)
@@ -107,7 +113,9 @@ nlohmann::json ToJson(const ValidationReport& r) {
                            {"kendall", Num(f.kendall)},
                            {"best_by_prediction", f.best_by_prediction},
                            {"best_by_ground_truth", f.best_by_ground_truth},
-                           {"same_best", f.same_best}});
+                           {"same_best", f.same_best},
+                           {"decisive_pairs", f.decisive_pairs},
+                           {"decisive_agreement", Num(f.decisive_agreement)}});
   return j;
 }
 

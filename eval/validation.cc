@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -16,8 +18,72 @@ std::string ValidationOptions::Check() const {
     why << "bootstrap_resamples must be >= 1";
   else if (!(level > 0 && level < 1))
     why << "level must lie in (0, 1)";
+  else if (!(decisive_gap >= 0 && std::isfinite(decisive_gap)))
+    why << "decisive_gap must be a finite number of points >= 0";
   return why.str();
 }
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Agreement summed over the decisive pairs of one frame (1 per pair ordered
+// as ground truth orders it, 0.5 per tie in the prediction score).
+struct PairTally {
+  int64_t pairs = 0;
+  double agree = 0;
+};
+
+PairTally TallyDecisivePairs(const std::vector<const ValidationEntry*>& es, double gap) {
+  PairTally t;
+  for (size_t i = 0; i < es.size(); ++i)
+    for (size_t k = i + 1; k < es.size(); ++k) {
+      const ValidationEntry *a = es[i], *b = es[k];
+      if (!(std::abs(a->ground_truth_error - b->ground_truth_error) >= gap)) continue;
+      if (b->ground_truth_error < a->ground_truth_error) std::swap(a, b);  // a is better by GT
+      ++t.pairs;
+      if (a->prediction_score > b->prediction_score)
+        t.agree += 1;
+      else if (a->prediction_score == b->prediction_score)
+        t.agree += 0.5;
+    }
+  return t;
+}
+
+// Pooled agreement over the frames with decisive pairs, bootstrapped over those frames.
+void SummarizeDecisivePairs(const std::vector<PairTally>& tallies, const ValidationOptions& o,
+                            ValidationReport& rep) {
+  rep.decisive_gap = o.decisive_gap;
+  std::vector<PairTally> with_pairs;
+  for (const auto& t : tallies)
+    if (t.pairs > 0) with_pairs.push_back(t);
+  rep.decisive_pairs = 0;
+  double agree = 0;
+  for (const auto& t : with_pairs) {
+    rep.decisive_pairs += t.pairs;
+    agree += t.agree;
+  }
+  if (with_pairs.empty()) {
+    rep.decisive_agreement = kNaN;
+    rep.decisive_interval = {kNaN, kNaN};
+    return;
+  }
+  rep.decisive_agreement = agree / rep.decisive_pairs;
+  rep.decisive_interval = BootstrapInterval(
+      static_cast<int64_t>(with_pairs.size()),
+      [&](const std::vector<int64_t>& idx) {
+        int64_t n = 0;
+        double a = 0;
+        for (int64_t i : idx) {
+          n += with_pairs[i].pairs;
+          a += with_pairs[i].agree;
+        }
+        return a / n;
+      },
+      o.bootstrap_resamples, o.level, o.seed + 2);
+}
+
+}  // namespace
 
 ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
                                 const ValidationOptions& o) {
@@ -36,6 +102,7 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
   }
 
   std::vector<double> rhos, taus, pe_all, gt_all;
+  std::vector<PairTally> tallies;
   int64_t same_best = 0;
   for (const auto& f : frame_order) {
     const auto& es = by_frame[f];
@@ -59,6 +126,10 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
     a.best_by_ground_truth = best_gt->entry;
     a.same_best = best_pe == best_gt;
     same_best += a.same_best;
+    const PairTally tally = TallyDecisivePairs(es, o.decisive_gap);
+    a.decisive_pairs = tally.pairs;
+    a.decisive_agreement = tally.pairs ? tally.agree / tally.pairs : kNaN;
+    tallies.push_back(tally);
     if (std::isfinite(a.spearman)) rhos.push_back(a.spearman);
     if (std::isfinite(a.kendall)) taus.push_back(a.kendall);
     rep.frames.push_back(a);
@@ -76,9 +147,11 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
   rep.pearson = PearsonR(pe_all, gt_all);
   rep.pairs = static_cast<int64_t>(pe_all.size());
   rep.best_agreement = double(same_best) / rep.frames.size();
+  SummarizeDecisivePairs(tallies, o, rep);
 
   // Means over frames of the entries present in every counted frame.
   std::vector<double> mean_pe, mean_gt;
+  std::vector<std::string> mean_names;
   for (const auto& name : rep.entries) {
     double spe = 0, sgt = 0;
     size_t n = 0;
@@ -92,10 +165,66 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
     if (n != rep.frames.size()) continue;
     mean_pe.push_back(spe / n);
     mean_gt.push_back(-sgt / n);
+    mean_names.push_back(name);
+  }
+  if (!mean_names.empty()) {
+    rep.best_mean_prediction =
+        mean_names[std::max_element(mean_pe.begin(), mean_pe.end()) - mean_pe.begin()];
+    rep.best_mean_ground_truth =
+        mean_names[std::max_element(mean_gt.begin(), mean_gt.end()) - mean_gt.begin()];
   }
   rep.spearman_of_means = mean_pe.size() >= 2 ? SpearmanRho(mean_pe, mean_gt) : std::nan("");
   rep.kendall_of_means = mean_pe.size() >= 2 ? KendallTauB(mean_pe, mean_gt) : std::nan("");
   return rep;
+}
+
+namespace {
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+// 5 -> "5", 2.5 -> "2.5"
+std::string Short(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+std::string DescribeDecisiveAgreement(const ValidationReport& r) {
+  if (r.decisive_pairs == 0 || !std::isfinite(r.decisive_agreement))
+    return "no decisive pairs (gap " + Short(r.decisive_gap) + " points)";
+  std::string s = Fixed(r.decisive_agreement, 2);
+  if (std::isfinite(r.decisive_interval.lower))
+    s += " [" + Fixed(r.decisive_interval.lower, 2) + ", " + Fixed(r.decisive_interval.upper, 2) +
+         "]";
+  return s + ", " + std::to_string(r.decisive_pairs) + (r.decisive_pairs == 1 ? " pair" : " pairs");
+}
+
+std::string TrustRule::ToString() const {
+  return "decisive-pair agreement >= " + Short(min_decisive_agreement) +
+         " and mean per-frame Spearman >= " + Short(min_spearman);
+}
+
+std::string ToString(Trust t) {
+  switch (t) {
+    case Trust::kTrusted:
+      return "trusted";
+    case Trust::kNotTrusted:
+      return "not trusted";
+    case Trust::kUndetermined:
+      return "undetermined";
+  }
+  return "?";
+}
+
+Trust JudgeTrust(const ValidationReport& r, const TrustRule& rule) {
+  if (r.decisive_pairs == 0 || !std::isfinite(r.decisive_agreement) || r.spearman.count == 0)
+    return Trust::kUndetermined;
+  return r.decisive_agreement >= rule.min_decisive_agreement && r.spearman.mean >= rule.min_spearman
+             ? Trust::kTrusted
+             : Trust::kNotTrusted;
 }
 
 }  // namespace thirdeye
