@@ -1,9 +1,11 @@
 #include "experiments/config.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
 
+#include "core/log.h"
 #include "eval/prediction_error.h"
 #include "io/yaml_config.h"
 #include "matchers/registry.h"
@@ -238,6 +240,35 @@ void CheckPredictionErrorOptions(const std::map<std::string, std::string>& value
   }
 }
 
+// `maps`, or the deprecated `fill_holes` it replaces (kept readable for one
+// release): fill_holes used to fill the map for ground truth only; now
+// true/false selects the filled/raw map for both scores.
+MapsScored ParseMaps(const ConfigMap& e) {
+  const bool has_maps = e.Has("maps"), has_fill = e.Has("fill_holes");
+  MapsScored maps = MapsScored::kFilled;
+  if (has_maps) {
+    try {
+      maps = ParseMapsScored(e.GetString("maps"), "maps");
+    } catch (const InputError& err) {
+      e.Fail("maps", err.message());
+    }
+  }
+  if (!has_fill) return maps;
+  const bool fill = e.GetBool("fill_holes");
+  const InputLocation where = e.Where("fill_holes");
+  if (has_maps) {
+    spdlog::warn("{}: deprecated and ignored beside `maps: {}`; remove it", where.ToString(),
+                 ToString(maps));
+    return maps;
+  }
+  maps = fill ? MapsScored::kFilled : MapsScored::kRaw;
+  spdlog::warn(
+      "{}: deprecated; read as `maps: {}` (N(t) and ground truth both on the {} map; "
+      "`maps: mixed` is the old behaviour)",
+      where.ToString(), ToString(maps), fill ? "hole-filled" : "raw");
+  return maps;
+}
+
 EvaluationSpec ParseEvaluation(const ConfigMap& root) {
   EvaluationSpec spec;
   const auto e = root.GetOptionalMap("evaluation");
@@ -254,7 +285,10 @@ EvaluationSpec ParseEvaluation(const ConfigMap& root) {
       CheckPredictionErrorOptions(spec.variants[name], *variants, name);
     }
   }
-  spec.fill_holes = e->GetBool("fill_holes", spec.fill_holes);
+  spec.maps = ParseMaps(*e);
+  spec.decisive_gap = e->GetDouble("decisive_gap", spec.decisive_gap);
+  if (!(spec.decisive_gap >= 0 && std::isfinite(spec.decisive_gap)))
+    e->Fail("decisive_gap", "must be a number of points >= 0");
   e->RejectUnknownKeys();
   return spec;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "eval/maps.h"
 
 namespace thirdeye::experiments {
 
@@ -68,7 +69,11 @@ struct EvaluationSpec {
   std::map<std::string, std::string> prediction_error;
   // Further named variants scored beside the primary one.
   std::map<std::string, std::map<std::string, std::string>> variants;
-  bool fill_holes = true;  // fill holes by background before ground-truth scoring
+  // Which map N(t) and ground truth score (`maps: filled | raw | mixed`,
+  // eval/maps.h). The deprecated `fill_holes: true/false` reads as filled/raw.
+  MapsScored maps = MapsScored::kFilled;
+  // Ground-truth decisive pairs differ by at least this many points of bad1.
+  double decisive_gap = 5.0;
 };
 
 struct RunnerSpec {

@@ -58,6 +58,8 @@ TEST(ExperimentConfig, ReadsCasesMatchersAndEvaluation) {
 TEST(ExperimentConfig, BadInputNamesFileLineAndKey) {
   const std::string dir = thirdeye::testing::TempDir("experiment_config_bad");
   const std::string base = SyntheticExperimentYaml();
+  const std::string kOneCase =
+      "thirdeye_experiment: 1\nname: x\nmatchers: all\ncases:\n  - {name: a, source: synthetic}\n";
   struct Case {
     std::string yaml, expected;
   };
@@ -94,6 +96,10 @@ TEST(ExperimentConfig, BadInputNamesFileLineAndKey) {
        "evaluation: {variants: {primary: {}}}\n",
        "primary"},
       {"thirdeye_experiment: 1\nname: x\nmatchers: all\ncases: [\n", "e.yaml"},
+      {kOneCase + "evaluation: {maps: filed}\n",
+       "unknown value 'filed'; accepted: filled, raw, mixed"},
+      {kOneCase + "evaluation: {maps: filed}\n", "evaluation.maps"},
+      {kOneCase + "evaluation: {decisive_gap: -1}\n", "evaluation.decisive_gap"},
   };
   for (const Case& c : cases) {
     const std::string path = WriteConfig(dir, "e.yaml", c.yaml);
@@ -108,6 +114,26 @@ TEST(ExperimentConfig, BadInputNamesFileLineAndKey) {
   EXPECT_NE(error.find("matchers"), std::string::npos) << error;
   EXPECT_EQ(
       ErrorOf([] { LoadExperimentConfig("/nonexistent/e.yaml"); }).find("/nonexistent/e.yaml"), 0u);
+}
+
+TEST(ExperimentConfig, MapsAreExplicitAndFillHolesIsAnAlias) {
+  const std::string dir = thirdeye::testing::TempDir("experiment_config_maps");
+  const std::string path = WriteConfig(dir, "e.yaml", SyntheticExperimentYaml());
+  EXPECT_EQ(LoadExperimentConfig(path).evaluation.maps, MapsScored::kFilled);  // the default
+  EXPECT_EQ(LoadExperimentConfig(path).evaluation.decisive_gap, 5.0);
+  LoadOptions o;
+  o.overrides = {"evaluation.maps=mixed", "evaluation.decisive_gap=10"};
+  EXPECT_EQ(LoadExperimentConfig(path, o).evaluation.maps, MapsScored::kMixed);
+  EXPECT_EQ(LoadExperimentConfig(path, o).evaluation.decisive_gap, 10.0);
+  // The deprecated key: true/false read as filled/raw; beside `maps`, ignored.
+  o.overrides = {"evaluation.fill_holes=false"};
+  EXPECT_EQ(LoadExperimentConfig(path, o).evaluation.maps, MapsScored::kRaw);
+  o.overrides = {"evaluation.fill_holes=true"};
+  EXPECT_EQ(LoadExperimentConfig(path, o).evaluation.maps, MapsScored::kFilled);
+  o.overrides = {"evaluation.fill_holes=true", "evaluation.maps=raw"};
+  EXPECT_EQ(LoadExperimentConfig(path, o).evaluation.maps, MapsScored::kRaw);
+  // The shipped configs still say fill_holes: true, which now compares like with like.
+  EXPECT_EQ(LoadExperimentConfig(kConfigs + "quick.yaml").evaluation.maps, MapsScored::kFilled);
 }
 
 TEST(ExperimentConfig, RealCasesNeedTheDataRoot) {

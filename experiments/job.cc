@@ -14,6 +14,7 @@
 
 #include "eval/ground_truth.h"
 #include "eval/json.h"
+#include "eval/maps.h"
 #include "eval/prediction_error.h"
 #include "experiments/plan.h"
 #include "io/image_io.h"
@@ -182,16 +183,21 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
 
     const nlohmann::json& evaluation = plan.at("evaluation");
+    const MapsScored maps =
+        ParseMapsScored(evaluation.at("maps").get<std::string>(), "evaluation.maps");
+    record["maps"] = ToString(maps);
+    // Every prediction error scores the map ground truth scores (evaluation.maps).
+    const cv::Mat scored = MapForPredictionError(result.disparity, maps);
     PredictionErrorOptions primary = OptionsFrom(evaluation.at("prediction_error"));
     const bool example = job.value("example", false);
     primary.keep_images = example;
     const PredictionErrorResult pe =
-        ComputePredictionError(frame.left, frame.third, result.disparity, frame.geometry, primary);
+        ComputePredictionError(frame.left, frame.third, scored, frame.geometry, primary);
     nlohmann::json pe_json = ToJson(pe);
     record["prediction_error"] = pe_json;
     nlohmann::json variants = nlohmann::json::object();
     for (const auto& [name, values] : evaluation.at("variants").items())
-      variants[name] = ToJson(ComputePredictionError(frame.left, frame.third, result.disparity,
+      variants[name] = ToJson(ComputePredictionError(frame.left, frame.third, scored,
                                                      frame.geometry, OptionsFrom(values)));
     record["variants"] = variants;
     int64_t finite = 0;
@@ -201,9 +207,10 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
     record["density"] = static_cast<double>(finite) / result.disparity.total();
     if (frame.gt.HasDisparity()) {
       GroundTruthOptions g;
-      g.fill_holes = evaluation.at("fill_holes").get<bool>();
-      record["ground_truth"] = ToJson(ScoreAgainstGroundTruth(
-          result.disparity, frame.gt.disparity_left, MakeEvaluationMasks(frame.gt, frame.left), g));
+      g.fill_holes = FillHolesForGroundTruth(maps);
+      const EvaluationMasks masks = MakeEvaluationMasks(frame.gt, frame.left);
+      record["ground_truth"] =
+          ToJson(ScoreAgainstGroundTruth(result.disparity, frame.gt.disparity_left, masks, g));
     } else {
       record["ground_truth"] = nullptr;
     }

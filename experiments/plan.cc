@@ -170,7 +170,7 @@ Plan MakePlan(const ExperimentConfig& config) {
       "pe=" + ParamsText(PredictionErrorOptions::Specs(), config.evaluation.prediction_error);
   for (const auto& [name, values] : config.evaluation.variants)
     evaluation += "\nvariant " + name + "=" + ParamsText(PredictionErrorOptions::Specs(), values);
-  evaluation += "\nfill_holes=" + std::to_string(config.evaluation.fill_holes);
+  evaluation += "\nmaps=" + ToString(config.evaluation.maps);
 
   const auto& registry = MatcherRegistry::Global();
   std::string all_keys;
@@ -238,7 +238,8 @@ nlohmann::json Plan::ToJson() const {
   for (const auto& [name, values] : config.evaluation.variants) variants[name] = values;
   j["evaluation"] = {{"prediction_error", config.evaluation.prediction_error},
                      {"variants", variants},
-                     {"fill_holes", config.evaluation.fill_holes}};
+                     {"maps", ToString(config.evaluation.maps)},
+                     {"decisive_gap", config.evaluation.decisive_gap}};
   j["outputs"] = {{"disparities", config.outputs.disparities},
                   {"example_frames", config.outputs.example_frames},
                   {"plots", config.outputs.plots}};

@@ -13,7 +13,9 @@
 namespace thirdeye::experiments {
 
 // Bumped when a job's record changes meaning, so old records are recomputed.
-inline constexpr int kRecordVersion = 1;
+// 2: N(t) on the map ground truth scores (evaluation.maps), and the
+// pixel-by-pixel disagreement with ground truth.
+inline constexpr int kRecordVersion = 2;
 
 struct PlannedFrame {
   size_t case_index = 0;

@@ -11,9 +11,12 @@
 //       gt_scale: 16
 //       disparities: {sad: sad.pfm, ncc: ncc.pfm}
 //
-// Paths are relative to the manifest. Prints per-frame Spearman / Kendall,
-// their means with bootstrap intervals, Pearson r, best-entry agreement and
-// paired Wilcoxon tests between entries.
+// Paths are relative to the manifest. N(t) and ground truth score the same map
+// (--maps filled | raw | mixed, as evaluation.maps of an experiment). Prints
+// per-frame Spearman / Kendall and decisive-pair agreement, their summaries
+// with bootstrap intervals, Pearson r, best-entry agreement, the verdict
+// (can N(t) be trusted here, and which entry wins by each) and paired
+// Wilcoxon tests between entries.
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -24,6 +27,7 @@
 #include "core/log.h"
 #include "eval/ground_truth.h"
 #include "eval/json.h"
+#include "eval/maps.h"
 #include "eval/prediction_error.h"
 #include "eval/statistics.h"
 #include "eval/validation.h"
@@ -42,9 +46,21 @@ struct ValidateArgs {
   std::string manifest, json;
   std::vector<std::string> sets;
   bool paper_exact = false, fill_holes = false;
+  std::string maps = "filled";
+  double decisive_gap = 5.0;
   int resamples = 2000;
   uint64_t seed = 1;
 };
+
+std::string DecisiveCell(const FrameAgreement& f) {
+  if (f.decisive_pairs == 0) return "none";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f of %lld", f.decisive_agreement,
+                static_cast<long long>(f.decisive_pairs));
+  return buf;
+}
+
+std::string OrNone(const std::string& s) { return s.empty() ? "(none in every frame)" : s; }
 
 void Run(const ValidateArgs& a) {
   PredictionErrorOptions options;
@@ -55,6 +71,10 @@ void Run(const ValidateArgs& a) {
     params.Set(key, value, "validate");
   }
   options = PredictionErrorOptions::FromParams(params);
+  if (a.fill_holes)
+    spdlog::warn("--fill-holes is deprecated: both scores now use the map --maps names ({})",
+                 a.maps);
+  const MapsScored scored = ParseMapsScored(a.maps, "--maps");
 
   const ConfigMap root = ConfigMap::LoadFile(a.manifest);
   const fs::path base = fs::path(a.manifest).parent_path();
@@ -91,14 +111,16 @@ void Run(const ValidateArgs& a) {
     f.RejectUnknownKeys();
     const EvaluationMasks masks = MakeEvaluationMasks(gt, left);
     GroundTruthOptions go;
-    go.fill_holes = a.fill_holes;
+    go.fill_holes = FillHolesForGroundTruth(scored);
     for (const std::string& name : maps.Keys()) {
       const std::string path = resolve(maps.GetString(name));
       const cv::Mat d = ReadDisparity(path, disparity_scale);
       if (d.size() != left.size())
         throw InputError("disparity map differs in size from the left image",
                          InputLocation{path, 0, "", id});
-      const double pe = ComputePredictionError(left, third, d, geometry, options).accurate_percent;
+      const double pe =
+          ComputePredictionError(left, third, MapForPredictionError(d, scored), geometry, options)
+              .accurate_percent;
       const double bad = ScoreAgainstGroundTruth(d, gt.disparity_left, masks, go).bad1_nonocc();
       entries.push_back({id, name, pe, bad});
       pe_by_entry[name][id] = pe;
@@ -109,12 +131,18 @@ void Run(const ValidateArgs& a) {
   ValidationOptions vo;
   vo.bootstrap_resamples = a.resamples;
   vo.seed = a.seed;
+  vo.decisive_gap = a.decisive_gap;
   const ValidationReport rep = ValidateMetric(entries, vo);
-  std::printf("\nper frame (rho, tau between N(t) and -bad1; best by N(t) / by ground truth):\n");
+  std::printf("\n%s\n", Describe(scored).c_str());
+  std::printf(
+      "per frame (rho, tau between N(t) and -bad1; decisive pairs; best by N(t) / by ground "
+      "truth):\n");
   for (const auto& f : rep.frames)
-    std::printf("  %-20s rho %+.3f  tau %+.3f  best %s / %s%s\n", f.frame.c_str(), f.spearman,
-                f.kendall, f.best_by_prediction.c_str(), f.best_by_ground_truth.c_str(),
-                f.same_best ? "" : "  (differ)");
+    std::printf("  %-20s rho %+.3f  tau %+.3f  decisive %s  best %s / %s%s\n", f.frame.c_str(),
+                f.spearman, f.kendall, DecisiveCell(f).c_str(), f.best_by_prediction.c_str(),
+                f.best_by_ground_truth.c_str(), f.same_best ? "" : "  (differ)");
+  std::printf("decisive-pair agreement (gap %g points, 95 %% bootstrap over frames): %s\n",
+              rep.decisive_gap, DescribeDecisiveAgreement(rep).c_str());
   std::printf(
       "Spearman rho mean %.3f [%.3f, %.3f], Kendall tau mean %.3f [%.3f, %.3f] over %lld "
       "frames (95 %% bootstrap)\n",
@@ -126,11 +154,20 @@ void Run(const ValidateArgs& a) {
       "%.3f\n",
       rep.pearson, static_cast<long long>(rep.pairs), 100 * rep.best_agreement,
       rep.spearman_of_means);
+  const TrustRule rule;
+  std::printf("verdict: N(t) is %s here (rule: %s); best by mean N(t) %s, by mean bad1 %s\n",
+              ToString(JudgeTrust(rep, rule)).c_str(), rule.ToString().c_str(),
+              OrNone(rep.best_mean_prediction).c_str(), OrNone(rep.best_mean_ground_truth).c_str());
 
   nlohmann::json j;
   j["schema_version"] = kEvalSchemaVersion;
   j["options"] = ToJson(options);
+  j["maps"] = ToString(scored);
   j["validation"] = ToJson(rep);
+  j["verdict"] = {{"trust", ToString(JudgeTrust(rep, rule))},
+                  {"rule", rule.ToString()},
+                  {"best_by_prediction", rep.best_mean_prediction},
+                  {"best_by_ground_truth", rep.best_mean_ground_truth}};
   // Paired tests between entries over the frames both have.
   std::vector<std::string> names;
   for (const auto& [name, by_frame] : pe_by_entry) names.push_back(name);
@@ -165,8 +202,15 @@ void AddValidateCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--set", a->sets, "prediction-error option key=value (see 'evaluate --help')");
   cmd->add_flag("--paper-exact", a->paper_exact, "use the paper's variant as the starting point");
+  cmd->add_option("--maps", a->maps,
+                  "which map both scores use: filled (holes filled by background), raw, or mixed "
+                  "(N(t) raw, ground truth filled)")
+      ->capture_default_str();
+  cmd->add_option("--decisive-gap", a->decisive_gap,
+                  "ground-truth bad1 difference (points) that makes a pair of entries decisive")
+      ->capture_default_str();
   cmd->add_flag("--fill-holes", a->fill_holes,
-                "fill missing estimates before ground-truth scoring");
+                "deprecated: the maps are filled by default (--maps filled)");
   cmd->add_option("--bootstrap", a->resamples, "bootstrap resamples")->capture_default_str();
   cmd->add_option("--seed", a->seed, "bootstrap seed")->capture_default_str();
   cmd->add_option("--json", a->json, "write the statistics as JSON");
