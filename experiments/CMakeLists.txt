@@ -12,7 +12,8 @@ if(TARGET thirdeye_renderer)
   list(APPEND EXPERIMENT_DEPS thirdeye_renderer)
 endif()
 thirdeye_add_library(experiments
-  SOURCES config.cc plan.cc job.cc runner.cc report.cc
+  SOURCES config.cc plan.cc job.cc runner.cc report.cc report_parts.cc
+    report_validation.cc report_disagreement.cc
   DEPS ${EXPERIMENT_DEPS})
 add_dependencies(thirdeye_experiments thirdeye_version_info)
 target_include_directories(thirdeye_experiments PRIVATE ${CMAKE_BINARY_DIR}/generated)

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "eval/disagreement.h"
 #include "eval/ground_truth.h"
 #include "eval/json.h"
 #include "eval/maps.h"
@@ -72,6 +73,35 @@ nlohmann::json BaseRecord(const nlohmann::json& job) {
   return {{"schema", "thirdeye_job"},    {"version", kRecordVersion}, {"id", job.at("id")},
           {"key", job.at("key")},        {"case", job.at("case")},    {"frame", job.at("frame")},
           {"matcher", job.at("matcher")}};
+}
+
+// Where N(t) and ground truth disagree, by cause (eval/disagreement.h), for
+// the primary prediction error; with `picture_dir`, also disagreement.png
+// there. Forward warping has no per-pixel verdict in the reference frame: the
+// record says so instead.
+nlohmann::json ScoreDisagreement(const TripletFrame& frame, const cv::Mat& scored,
+                                 const cv::Mat& raw, const EvaluationMasks& masks,
+                                 const PredictionErrorOptions& options,
+                                 const PredictionErrorResult& pe, const std::string& picture_dir) {
+  if (options.variant != WarpVariant::kInverse)
+    return {{"skipped", "forward warping has no per-pixel verdict in the reference frame"}};
+  DisagreementInput in;
+  in.reference = frame.left;
+  in.third = frame.third;
+  in.disparity = scored;
+  in.raw_disparity = raw;
+  in.gt_disparity = frame.gt.disparity_left;
+  in.masks = masks;
+  in.visible_third = frame.gt.visible_third;
+  in.geometry = frame.geometry;
+  in.options = options;
+  const DisagreementResult r = ClassifyDisagreement(in, pe, !picture_dir.empty());
+  if (!picture_dir.empty()) {
+    fs::create_directories(picture_dir);
+    WriteImage((fs::path(picture_dir) / "disagreement.png").string(),
+               DisagreementPicture(frame.left, r));
+  }
+  return ToJson(r);
 }
 
 }  // namespace
@@ -190,7 +220,8 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
     const cv::Mat scored = MapForPredictionError(result.disparity, maps);
     PredictionErrorOptions primary = OptionsFrom(evaluation.at("prediction_error"));
     const bool example = job.value("example", false);
-    primary.keep_images = example;
+    // The masks also locate N(t)'s disagreements with ground truth pixel by pixel.
+    primary.keep_images = example || frame.gt.HasDisparity();
     const PredictionErrorResult pe =
         ComputePredictionError(frame.left, frame.third, scored, frame.geometry, primary);
     nlohmann::json pe_json = ToJson(pe);
@@ -211,8 +242,12 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
       const EvaluationMasks masks = MakeEvaluationMasks(frame.gt, frame.left);
       record["ground_truth"] =
           ToJson(ScoreAgainstGroundTruth(result.disparity, frame.gt.disparity_left, masks, g));
+      const std::string picture_dir = example ? ExampleDir(out_dir, job) : "";
+      record["disagreement"] =
+          ScoreDisagreement(frame, scored, result.disparity, masks, primary, pe, picture_dir);
     } else {
       record["ground_truth"] = nullptr;
+      record["disagreement"] = nullptr;
     }
     record["disparity_range"] = {frame.min_disparity, frame.max_disparity};
     record["size"] = {frame.left.cols, frame.left.rows};

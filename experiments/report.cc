@@ -18,92 +18,27 @@
 #include "eval/validation.h"
 #include "experiments/job.h"
 #include "experiments/plan.h"
+#include "experiments/report_disagreement.h"
+#include "experiments/report_parts.h"
+#include "experiments/report_validation.h"
 #include "io/image_io.h"
 
 namespace fs = std::filesystem;
 
 namespace thirdeye::experiments {
 
+using report::CsvField;
+using report::Finite;
+using report::Fmt;
+using report::HtmlEscape;
+using report::JsonNumber;
+using report::kNaN;
+using report::Mean;
+using report::OrNull;
+using report::Series;
+using report::Table;
+
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string Fmt(double v, int digits = 2) {
-  if (!std::isfinite(v)) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string HtmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
-
-nlohmann::json OrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
-double JsonNumber(const nlohmann::json& j, const char* key) {
-  if (!j.is_object() || !j.contains(key) || !j.at(key).is_number()) return kNaN;
-  return j.at(key).get<double>();
-}
-
-// One table in three renderings from the same cells.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::vector<bool>> bold;  // per cell, optional
-
-  std::string Markdown() const {
-    std::string s = "|";
-    for (const auto& h : header) s += " " + h + " |";
-    s += "\n|";
-    for (size_t i = 0; i < header.size(); ++i) s += i == 0 ? "---|" : "---:|";
-    s += "\n";
-    for (size_t r = 0; r < rows.size(); ++r) {
-      s += "|";
-      for (size_t c = 0; c < rows[r].size(); ++c) {
-        const bool b = r < bold.size() && c < bold[r].size() && bold[r][c] && !rows[r][c].empty();
-        s += " " + (b ? "**" + rows[r][c] + "**" : rows[r][c]) + " |";
-      }
-      s += "\n";
-    }
-    return s;
-  }
-  std::string Html() const {
-    std::string s = "<table>\n<tr>";
-    for (const auto& h : header) s += "<th>" + HtmlEscape(h) + "</th>";
-    s += "</tr>\n";
-    for (size_t r = 0; r < rows.size(); ++r) {
-      s += "<tr>";
-      for (size_t c = 0; c < rows[r].size(); ++c) {
-        const bool b = r < bold.size() && c < bold[r].size() && bold[r][c];
-        s += std::string(c == 0 ? "<td class=l>" : "<td>") + (b ? "<b>" : "") +
-             HtmlEscape(rows[r][c]) + (b ? "</b>" : "") + "</td>";
-      }
-      s += "</tr>\n";
-    }
-    return s + "</table>\n";
-  }
-};
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 std::string TexEscape(const std::string& s) {
   std::string out;
@@ -112,30 +47,6 @@ std::string TexEscape(const std::string& s) {
     out += c;
   }
   return out;
-}
-
-// Results of one (case, matcher) over the case's frames (NaN = no result).
-struct Series {
-  std::vector<double> n;     // primary N(t)
-  std::vector<double> bad1;  // ground truth, bad > 1 px nonocc
-  std::vector<double> density;
-  std::map<std::string, std::vector<double>> variants;
-  std::vector<double> match_seconds, cpu_seconds, peak_rss_mb;
-};
-
-std::vector<double> Finite(const std::vector<double>& v) {
-  std::vector<double> out;
-  for (double x : v)
-    if (std::isfinite(x)) out.push_back(x);
-  return out;
-}
-
-double Mean(const std::vector<double>& v) {
-  const auto f = Finite(v);
-  if (f.empty()) return kNaN;
-  double s = 0;
-  for (double x : f) s += x;
-  return s / f.size();
 }
 
 // Average ranks of the finite values (1 = first in `better` order), NaN elsewhere.
@@ -152,6 +63,13 @@ std::vector<double> RankBy(const std::vector<double>& values, bool higher_is_bet
   const auto r = Ranks(keys);
   for (size_t k = 0; k < idx.size(); ++k) out[idx[k]] = r[k];
   return out;
+}
+
+// A plan from before `evaluation.maps` filled holes for ground truth only (or not at all).
+MapsScored MapsOfPlan(const nlohmann::json& evaluation) {
+  if (evaluation.contains("maps"))
+    return ParseMapsScored(evaluation.at("maps").get<std::string>(), "evaluation.maps");
+  return evaluation.value("fill_holes", true) ? MapsScored::kMixed : MapsScored::kRaw;
 }
 
 void WriteText(const fs::path& path, const std::string& text) {
@@ -205,6 +123,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   std::string frames_csv = "case,frame,frame_index,matcher,status,n_t,bad1_nonocc,density\n";
   bool any_gt = false;
   std::set<std::string> gt_cases;
+  std::map<std::string, report::DisagreementTotals> disagreement;  // by case
   for (const auto& job : plan.at("jobs")) {
     ++summary.jobs;
     nlohmann::json record;
@@ -234,6 +153,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       }
       for (const auto& v : variant_names)
         s.variants[v][fi] = JsonNumber(record.at("variants").at(v), "accurate_percent");
+      report::AddDisagreement(record, disagreement[c]);
       s.match_seconds.push_back(JsonNumber(record, "match_seconds"));
       s.cpu_seconds.push_back(JsonNumber(record, "cpu_seconds"));
       s.peak_rss_mb.push_back(JsonNumber(record, "peak_rss_mb"));
@@ -395,57 +315,26 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
     }
   }
 
-  Table val;
-  val.header = {"case",           "metric",    "frames",    "Spearman (mean, 95 % CI)",
-                "Kendall (mean)", "Pearson r", "same best", "Spearman of m_N",
-                "Kendall of m_N"};
-  std::string val_csv =
-      "case,metric,frames,spearman,spearman_lower,spearman_upper,kendall,kendall_lower,"
-      "kendall_upper,pearson,best_agreement,spearman_of_means,kendall_of_means\n";
-  nlohmann::json validation_json = nlohmann::json::array();
   std::vector<std::string> metric_names = {"primary"};
   metric_names.insert(metric_names.end(), variant_names.begin(), variant_names.end());
-  std::vector<std::string> scopes = gt_case_list;
-  if (gt_case_list.size() > 1) scopes.push_back("all");
-  for (const auto& scope : scopes)
-    for (const auto& metric : metric_names) {
-      std::vector<ValidationEntry> entries;
-      for (const auto& c : gt_case_list) {
-        if (scope != "all" && scope != c) continue;
-        for (const auto& m : matchers) {
-          const Series& s = series[{c, m}];
-          const auto& score = metric == "primary" ? s.n : s.variants.at(metric);
-          for (size_t f = 0; f < s.n.size(); ++f)
-            if (std::isfinite(score[f]) && std::isfinite(s.bad1[f]))
-              entries.push_back({c + "/" + case_frames[c][f], m, score[f], s.bad1[f]});
-        }
-      }
-      ValidationOptions vo;
-      vo.seed = seed;
-      ValidationReport r;
-      try {
-        r = ValidateMetric(entries, vo);
-      } catch (const InputError& e) {
-        spdlog::warn("report: no validation for {} / {}: {}", scope, metric, e.message());
-        continue;
-      }
-      val.rows.push_back({scope, metric, std::to_string(r.frames.size()),
-                          Fmt(r.spearman.mean, 3) + " [" + Fmt(r.spearman_interval.lower, 3) +
-                              ", " + Fmt(r.spearman_interval.upper, 3) + "]",
-                          Fmt(r.kendall.mean, 3), Fmt(r.pearson, 3),
-                          Fmt(100 * r.best_agreement, 0) + " %", Fmt(r.spearman_of_means, 3),
-                          Fmt(r.kendall_of_means, 3)});
-      val_csv += scope + "," + metric + "," + std::to_string(r.frames.size()) + "," +
-                 Fmt(r.spearman.mean, 4) + "," + Fmt(r.spearman_interval.lower, 4) + "," +
-                 Fmt(r.spearman_interval.upper, 4) + "," + Fmt(r.kendall.mean, 4) + "," +
-                 Fmt(r.kendall_interval.lower, 4) + "," + Fmt(r.kendall_interval.upper, 4) + "," +
-                 Fmt(r.pearson, 4) + "," + Fmt(r.best_agreement, 4) + "," +
-                 Fmt(r.spearman_of_means, 4) + "," + Fmt(r.kendall_of_means, 4) + "\n";
-      nlohmann::json vj = ToJson(r);
-      vj["scope"] = scope;
-      vj["metric"] = metric;
-      validation_json.push_back(vj);
-    }
+  report::ReportData data;
+  data.experiment = plan.at("experiment");
+  data.cases = cases;
+  data.lightings = lightings;
+  data.matchers = matchers;
+  data.gt_cases = gt_case_list;
+  data.metric_names = metric_names;
+  data.case_frames = case_frames;
+  data.series = series;
+  data.seed = seed;
+  data.maps = MapsOfPlan(plan.at("evaluation"));
+  data.decisive_gap = plan.at("evaluation").value("decisive_gap", data.decisive_gap);
+  const report::ValidationSection validation = report::BuildValidation(data);
+  const auto verdicts = report::BuildVerdicts(data, validation);
+  const report::DisagreementSection disagreement_section =
+      report::BuildDisagreement(data, disagreement);
+  std::map<std::string, std::string> prediction_winner;
+  for (const auto& v : verdicts) prediction_winner[v.name] = v.prediction_winner;
 
   // ---- Prediction-error variants side by side.
   Table var;
@@ -523,15 +412,12 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
                                            "\nRanks: 1 = best; 'rank m_N' is the rank by the "
                                            "prediction error in the same case.\n");
     WriteText(out / "ground_truth.csv", gt_csv);
-    WriteText(out / "validation.md",
-              "# " + experiment +
-                  ": does the prediction error rank matchers as ground truth does?\n\n" +
-                  val.Markdown() +
-                  "\nPer frame, the matchers ranked by N(t) against their ranking by bad > 1 px "
-                  "(+1 = identical); mean over frames with a 95 % bootstrap interval over frames. "
-                  "'same best': frames whose best matcher is the same by both. 'of m_N': the "
-                  "rankings of the per-case means.\n");
-    WriteText(out / "validation.csv", val_csv);
+    WriteText(out / "validation.md", report::ValidationMarkdown(data, validation, verdicts));
+    WriteText(out / "validation.csv", validation.csv);
+    if (disagreement_section.any) {
+      WriteText(out / "disagreement.md", report::DisagreementMarkdown(data, disagreement_section));
+      WriteText(out / "disagreement.csv", disagreement_section.csv);
+    }
   }
   if (!variant_names.empty()) {
     WriteText(out / "variants.md",
@@ -551,7 +437,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       {"jobs", summary.jobs},     {"ok", summary.ok},
       {"failed", summary.failed}, {"missing", summary.missing},
       {"cases", cases},           {"matchers", matchers},
-      {"table1", table1_json},    {"validation", validation_json},
+      {"table1", table1_json},    {"validation", validation.json},
       {"failures", failures}};
   WriteText(out / "summary.json", summary_json.dump(1) + "\n");
 
@@ -589,6 +475,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       HtmlEscape(experiment) + "</h1>\n<p>" + HtmlEscape(plan.value("description", "")) +
       "</p>\n<p>" + HtmlEscape(status_line) + " Plan " +
       HtmlEscape(plan.at("fingerprint").get<std::string>()) + ".</p>\n";
+  html += report::VerdictHtml(data, verdicts);
   html += "<h2>Table 1: m<sub>N</sub> and &sigma;<sup>2</sup> of N(t)</h2>\n" + t1.Html() + "<p>" +
           HtmlEscape(table1_note) + "</p>\n";
   const fs::path plots = out / "plots";
@@ -600,10 +487,12 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   plot("mn_bar.png", "m_N per case with 95 % bootstrap intervals");
   for (const auto& c : cases) plot("nt_" + c + ".png", "N(t) over the frames of " + c);
   if (any_gt) {
-    html +=
-        "<h2>Ground truth</h2>\n" + gt.Html() + "<h2>Validation of the metric</h2>\n" + val.Html();
+    html += "<h2>Ground truth</h2>\n" + gt.Html() + "<h2>Validation of the metric</h2>\n" +
+            validation.table.Html() + "<p>" + HtmlEscape(Describe(data.maps)) + ".</p>\n";
     for (const auto& c : gt_case_list)
       plot("validation_" + c + ".png", "N(t) against bad > 1 px, " + c);
+    if (disagreement_section.any)
+      html += report::DisagreementHtml(disagreement_section, plan, out.string(), prediction_winner);
   }
   if (!variant_names.empty()) html += "<h2>Prediction-error variants</h2>\n" + var.Html();
   html += "<h2>Examples</h2>\n";
@@ -619,12 +508,15 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
             "<figure><img src='" + rel + img + "'><figcaption>" + img + "</figcaption></figure>";
     html +=
         "</div>\n<table class=ex><tr><th>matcher</th><th>disparity</th><th>synthesized third "
-        "view</th><th>error</th><th>accurate</th></tr>\n";
+        "view</th><th>error</th><th>accurate</th><th>disagreement with ground truth</th></tr>\n";
     for (const auto& m : matchers) {
       if (!fs::exists(frame_dir / m)) continue;
       html += "<tr><td class=l>" + HtmlEscape(m) + "</td>";
       for (const char* img : {"disparity.png", "synthesized.png", "error.png", "accurate.png"})
         html += "<td><img style='width:220px' src='" + rel + m + "/" + img + "'></td>";
+      html += fs::exists(frame_dir / m / "disagreement.png")
+                  ? "<td><img style='width:440px' src='" + rel + m + "/disagreement.png'></td>"
+                  : "<td></td>";
       html += "</tr>\n";
     }
     html += "</table>\n";

@@ -94,6 +94,44 @@ TEST_F(ExperimentRun, TablesFollowFromTheRecords) {
   // Example images of the first frame of each case.
   EXPECT_TRUE(fs::exists(fs::path(out) / "examples/plain/000000/sad/synthesized.png"));
   EXPECT_TRUE(fs::exists(fs::path(out) / "examples/noisy/000000/left.png"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "examples/noisy/000000/sad/disagreement.png"));
+}
+
+TEST_F(ExperimentRun, ValidationOpensWithAVerdictAndExplainsDisagreements) {
+  const std::string out = dir_ + "/run";
+  Run(out);
+  ReportOptions ro;
+  ro.plots = false;
+  WriteReport({out}, ro);
+  // Every record says which map it scored and where N(t) and ground truth disagree.
+  const nlohmann::json plan = ReadPlanJson(out);
+  const nlohmann::json record = ReadCurrentRecord(out, plan.at("jobs").at(0));
+  EXPECT_EQ(record.at("maps"), "filled");
+  const nlohmann::json& d = record.at("disagreement");
+  int64_t disagreeing = 0;
+  for (const char* kind : {"false_accept", "false_reject"})
+    for (const auto& [cause, n] : d.at(kind).items()) disagreeing += n.get<int64_t>();
+  EXPECT_EQ(d.at("considered").get<int64_t>() - d.at("agree").get<int64_t>(), disagreeing);
+  EXPECT_GT(d.at("considered").get<int64_t>(), 0);
+
+  const std::string md = Slurp(fs::path(out) / "validation.md");
+  const size_t verdict = md.find("## Verdict"), table = md.find("## Agreement with ground truth");
+  ASSERT_NE(verdict, std::string::npos) << md;
+  EXPECT_LT(verdict, table) << md;
+  for (const char* text :
+       {"decisive-pair agreement >= 0.9", "best by N(t) (m_N)", "best by ground truth (mean bad1)",
+        "**plain**", "both on the hole-filled map"})
+    EXPECT_NE(md.find(text), std::string::npos) << text << "\n" << md;
+  const std::string csv = Slurp(fs::path(out) / "validation.csv");
+  EXPECT_EQ(csv.rfind("case,metric,frames,decisive_gap,decisive_pairs,decisive_agreement", 0), 0u)
+      << csv;
+  const std::string dis = Slurp(fs::path(out) / "disagreement.md");
+  for (const char* text : {"false accept %", "hidden in the third view %", "plain", "noisy"})
+    EXPECT_NE(dis.find(text), std::string::npos) << text << "\n" << dis;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "disagreement.csv"));
+  const std::string html = Slurp(fs::path(out) / "index.html");
+  EXPECT_LT(html.find("Verdict"), html.find("Table 1")) << "the verdict opens the page";
+  EXPECT_NE(html.find("/disagreement.png"), std::string::npos);
 }
 
 TEST_F(ExperimentRun, ShardsInSeparateDirectoriesMergeToTheSameTables) {
