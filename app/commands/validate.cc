@@ -155,7 +155,7 @@ void Run(const ValidateArgs& a) {
       rep.pearson, static_cast<long long>(rep.pairs), 100 * rep.best_agreement,
       rep.spearman_of_means);
   const TrustRule rule;
-  std::printf("verdict: N(t) is %s here (rule: %s); best by mean N(t) %s, by mean bad1 %s\n",
+  std::printf("verdict: %s (rule: %s); best by mean N(t) %s, by mean bad1 %s\n",
               ToString(JudgeTrust(rep, rule)).c_str(), rule.ToString().c_str(),
               OrNone(rep.best_mean_prediction).c_str(), OrNone(rep.best_mean_ground_truth).c_str());
 
