@@ -438,7 +438,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       {"failed", summary.failed}, {"missing", summary.missing},
       {"cases", cases},           {"matchers", matchers},
       {"table1", table1_json},    {"validation", validation.json},
-      {"failures", failures}};
+      {"failures", failures},     {"verdict", report::VerdictsJson(verdicts)}};
   WriteText(out / "summary.json", summary_json.dump(1) + "\n");
 
   // ---- Plots (matplotlib), then the page that shows everything.

@@ -132,6 +132,8 @@ TEST_F(ExperimentRun, ValidationOpensWithAVerdictAndExplainsDisagreements) {
   const std::string html = Slurp(fs::path(out) / "index.html");
   EXPECT_LT(html.find("Verdict"), html.find("Table 1")) << "the verdict opens the page";
   EXPECT_NE(html.find("/disagreement.png"), std::string::npos);
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(fs::path(out) / "summary.json"));
+  EXPECT_EQ(summary.at("verdict").at("cases").size(), 2u);
 }
 
 TEST_F(ExperimentRun, ShardsInSeparateDirectoriesMergeToTheSameTables) {

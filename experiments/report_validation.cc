@@ -227,6 +227,18 @@ std::string VerdictHtml(const ReportData& d, const std::vector<CaseVerdict>& ver
   return s + "</ul>\n<p>" + HtmlEscape(RuleText(d, rule)) + "</p>\n";
 }
 
+nlohmann::json VerdictsJson(const std::vector<CaseVerdict>& verdicts, const TrustRule& rule) {
+  nlohmann::json cases = nlohmann::json::array();
+  for (const auto& v : verdicts)
+    cases.push_back({{"case", v.name},
+                     {"trust", v.has_ground_truth ? ToString(v.trust) : "no ground truth"},
+                     {"decisive", v.decisive},
+                     {"spearman", v.spearman},
+                     {"best_by_prediction", v.best_by_prediction},
+                     {"best_by_ground_truth", v.best_by_ground_truth}});
+  return {{"rule", rule.ToString()}, {"cases", cases}};
+}
+
 std::string ValidationMarkdown(const ReportData& d, const ValidationSection& v,
                                const std::vector<CaseVerdict>& verdicts) {
   return "# " + d.experiment +

@@ -42,6 +42,8 @@ std::string VerdictMarkdown(const ReportData& data, const std::vector<CaseVerdic
                             const TrustRule& rule = {});
 std::string VerdictHtml(const ReportData& data, const std::vector<CaseVerdict>& verdicts,
                         const TrustRule& rule = {});
+// The verdicts for summary.json.
+nlohmann::json VerdictsJson(const std::vector<CaseVerdict>& verdicts, const TrustRule& rule = {});
 // validation.md: the verdict, then the validation table and its notes.
 std::string ValidationMarkdown(const ReportData& data, const ValidationSection& v,
                                const std::vector<CaseVerdict>& verdicts);
