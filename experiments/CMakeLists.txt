@@ -24,7 +24,7 @@ target_compile_definitions(thirdeye_experiments PRIVATE
   THIRDEYE_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/scripts/plot_report.py")
 
 thirdeye_add_test(experiments_test
-  SOURCES config_test.cc plan_test.cc report_test.cc
+  SOURCES config_test.cc plan_test.cc report_test.cc report_validation_test.cc
   DEPS thirdeye_experiments)
 if(TARGET experiments_test)
   target_compile_definitions(experiments_test PRIVATE THIRDEYE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
