@@ -7,8 +7,9 @@
 #   sbatch --array=1-32 scripts/slurm-run.sh configs/paper.yaml /shared/out/paper 32
 #   sbatch --dependency=afterok:<array job id> scripts/slurm-run.sh --report /shared/out/paper
 #
-# Concurrent jobs inside a task follow the allocation: SLURM_CPUS_PER_TASK,
-# else the CPUs Slurm gave this node (SLURM_JOB_CPUS_PER_NODE), else nproc.
+# Concurrent jobs (and render threads) inside a task follow the allocation:
+# SLURM_CPUS_PER_TASK, else the CPUs Slurm gave this node
+# (SLURM_JOB_CPUS_PER_NODE), else nproc.
 # Each task's log goes to OUT/logs/slurm/<array job>_<task>.log.
 #
 # A task that is preempted or cancelled can simply be resubmitted
@@ -58,4 +59,6 @@ task=${SLURM_ARRAY_TASK_ID:?run as a job array: sbatch --array=1-$shards ...}
 log_to "$out/logs/slurm/${SLURM_ARRAY_JOB_ID:-$SLURM_JOB_ID}_${task}.log" "$@"
 cpus=$(alloc_cpus)
 echo "shard $task/$shards, $cpus concurrent jobs"
-exec "$bin" --quiet run "$config" --out "$out" --shard "$task/$shards" --jobs "$cpus" --no-report
+# --threads: the renderer of this shard's frames also stays inside the allocation.
+exec "$bin" --quiet --threads "$cpus" run "$config" --out "$out" --shard "$task/$shards" \
+  --jobs "$cpus" --no-report
