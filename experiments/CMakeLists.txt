@@ -12,7 +12,7 @@ if(TARGET thirdeye_renderer)
   list(APPEND EXPERIMENT_DEPS thirdeye_renderer)
 endif()
 thirdeye_add_library(experiments
-  SOURCES config.cc plan.cc job.cc runner.cc report.cc
+  SOURCES config.cc plan.cc job.cc runner.cc report.cc cost_model.cc
   DEPS ${EXPERIMENT_DEPS})
 add_dependencies(thirdeye_experiments thirdeye_version_info)
 target_include_directories(thirdeye_experiments PRIVATE ${CMAKE_BINARY_DIR}/generated)
@@ -23,7 +23,7 @@ target_compile_definitions(thirdeye_experiments PRIVATE
   THIRDEYE_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/scripts/plot_report.py")
 
 thirdeye_add_test(experiments_test
-  SOURCES config_test.cc plan_test.cc report_test.cc
+  SOURCES config_test.cc plan_test.cc report_test.cc cost_model_test.cc
   DEPS thirdeye_experiments)
 if(TARGET experiments_test)
   target_compile_definitions(experiments_test PRIVATE THIRDEYE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -19,6 +19,7 @@
 #include "core/log.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "experiments/cost_model.h"
 #include "experiments/job.h"
 #include "experiments/version_info.h"
 #include "io/image_io.h"
@@ -183,6 +184,58 @@ std::string ExitReason(int status, const Running& r, const RunnerSpec& limits) {
   return "worker ended without a result";
 }
 
+int Slots(const RunOptions& options, const RunnerSpec& limits) {
+  const int jobs = options.jobs >= 0 ? options.jobs : limits.jobs;
+  return std::max(1, jobs == 0 ? HardwareThreads() : jobs);
+}
+
+std::string Duration(double seconds) {
+  char buf[32];
+  if (seconds < 120)
+    std::snprintf(buf, sizeof buf, "%.0f s", seconds);
+  else if (seconds < 7200)
+    std::snprintf(buf, sizeof buf, "%.1f min", seconds / 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f h", seconds / 3600);
+  return buf;
+}
+
+// The wall time of the slowest of `shards` shards with `slots` concurrent jobs each.
+double SlowestShard(const Plan& plan, const std::vector<FrameCostInput>& frames, int shards,
+                    int slots) {
+  double wall = 0;
+  for (int i = 1; i <= shards; ++i)
+    wall = std::max(
+        wall, EstimateShard(plan, frames, MeasuredCostModel(), Shard{i, shards}, slots).wall_s);
+  return wall;
+}
+
+// The cost model's estimate: the whole plan, its wall time on N one-job
+// shards, and this shard with its concurrent jobs (the time a Slurm task needs).
+void PrintEstimate(const Plan& plan, const nlohmann::json& plan_json, const Shard& shard,
+                   int slots) {
+  const CostModel& model = MeasuredCostModel();
+  const std::vector<FrameCostInput> frames = PlanFrameCosts(plan, plan_json);
+  const CostEstimate all = EstimateShard(plan, frames, model, Shard{}, 1);
+  std::printf(
+      "estimate (experiments/cost_model.cc, measured on results/quick and results/middlebury):\n"
+      "  %d frames (%.3g core-h rendering), %d jobs (%.3g core-h): %.3g core-hours\n"
+      "  wall on N shards of one job at a time:",
+      all.frames, all.render_core_s / 3600, all.jobs, all.job_core_s / 3600, all.CoreHours());
+  const char* separator = " ";
+  for (int n = 1; n <= std::min<int>(64, static_cast<int>(plan.frames.size())); n *= 2) {
+    std::printf("%sN=%d %s", separator, n, Duration(SlowestShard(plan, frames, n, 1)).c_str());
+    separator = ", ";
+  }
+  const double task = SlowestShard(plan, frames, shard.count, slots);
+  const CostEstimate mine = EstimateShard(plan, frames, model, shard, slots);
+  std::printf(
+      "\n  shard %s with %d concurrent jobs: %.3g core-hours, %s wall "
+      "(the slowest of the %d shards: %s)\n",
+      shard.ToString().c_str(), slots, mine.CoreHours(), Duration(mine.wall_s).c_str(), shard.count,
+      Duration(task).c_str());
+}
+
 }  // namespace
 
 std::vector<std::string> WorkerCommand(const std::string& worker, int threads,
@@ -232,6 +285,7 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
     std::printf("\nshard %s: %d jobs, %d done, %zu to run, into %s\n",
                 options.shard.ToString().c_str(), summary.owned_jobs, summary.already_done,
                 todo.size(), out.c_str());
+    PrintEstimate(plan, plan_json, options.shard, Slots(options, config.runner));
     for (const auto* job : todo) std::printf("  %s\n", job->at("id").get<std::string>().c_str());
     return summary;
   }
@@ -264,9 +318,7 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
       summary.rendered_frames += RenderCase(plan, c, options.shard, out, failed_frames);
 
   const RunnerSpec& limits = config.runner;
-  const int slots =
-      std::max(1, options.jobs >= 0 ? (options.jobs == 0 ? HardwareThreads() : options.jobs)
-                                    : (limits.jobs == 0 ? HardwareThreads() : limits.jobs));
+  const int slots = Slots(options, limits);
   Progress progress("jobs", static_cast<int64_t>(todo.size()));
   auto finished = [&](const nlohmann::json& record) {
     ++summary.ran;
