@@ -66,7 +66,7 @@ def main(run_dirs):
             runs[d]["jobs"].append(job)
 
     print("// Fitted by scripts/fit-cost-model.py " + " ".join(run_dirs))
-    matchers = sorted({j[1]["matcher"] for j in jobs}, key=lambda m: [j[1]["matcher"] for j in jobs].index(m))
+    matchers = list(dict.fromkeys(j[1]["matcher"] for j in jobs))  # as first seen (sorted paths)
     for m in matchers:
         mine = [j for j in jobs if j[1]["matcher"] == m]
         a, b = line_fit([j[3] for j in mine], [j[1]["match_seconds"] / j[2] for j in mine])
