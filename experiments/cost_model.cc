@@ -15,27 +15,35 @@
 namespace thirdeye::experiments {
 
 const CostModel& MeasuredCostModel() {
-  // Fitted by `python3 scripts/fit-cost-model.py results/quick results/middlebury`
-  // on the job records and run metadata of those committed runs (2-thread AMD
-  // EPYC VM, two jobs at a time): 210 jobs on 400x300 renders with 20
-  // disparity levels and 224 jobs on Tsukuba (384x288, 17 and 33 levels) and
-  // Books (463x370, 79 levels). Worker start-up comes from results/middlebury
-  // (no renders), the renderer's cost from what results/quick leaves over
-  // (8 samples per pixel). Refit and paste when matchers or the machine change.
+  // Fitted by `python3 scripts/fit-cost-model.py results/quick results/middlebury
+  // --bench results/bench/cost-800x600` on the job records and run metadata of
+  // those committed runs (2-thread AMD EPYC VM): 210 jobs on 400x300 renders
+  // with 20 disparity levels and 224 jobs on Tsukuba (384x288, 17 and 33
+  // levels) and Books (463x370, 79 levels), both idle with two jobs at a time,
+  // and 28 jobs on 800x600 renders (37 levels, configs/cost-bench.yaml, counted
+  // by CPU time: the machine was shared), which alone fix the exponents.
+  // Worker start-up comes from results/middlebury (no renders). The renderer's
+  // cost comes from frame 0 of configs/render/fluorescent-small.yaml rendered
+  // at 4 and 8 samples per pixel (`thirdeye render --frames 1 --set
+  // quality.samples_per_pixel=N`: 5.16 and 6.56 CPU-s on the shared machine).
+  // Refit and paste when matchers, the renderer or the machine change.
   static const CostModel model = [] {
     CostModel m;
     m.worker_start_s = 0.05702;
     m.job_fixed_s = 0.04272;
     m.eval_s_per_mp = 0.1654;
-    m.render_s_per_mp_sample = 1.643;
+    m.render_s_per_mp = 10.44;          // (5.16 - 4 * 0.35) s / (0.12 MP * 3 views)
+    m.render_s_per_mp_sample = 0.9722;  // (6.56 - 5.16) s / 4 samples / 0.36 MP
     // The quick renders (focal 300 px, baseline 0.12 m) span disparities 1-20.
     m.render_near_depth_m = 300 * 0.12 / 19.0;
     m.matchers = {
-        {"bp", {0, 0.05851}},        {"elas", {0.4346, 4.451e-05}}, {"encc", {0.4216, 0.04041}},
-        {"fbs", {2.835, 0.04507}},   {"gc", {6.219, 0.6575}},       {"gcs", {0, 0.05685}},
-        {"gem", {0.1815, 0.02038}},  {"lgbs", {0.1296, 0.01816}},   {"msa", {12.97, 0.8518}},
-        {"ncc", {0.2867, 0.005792}}, {"sad", {0.1492, 0.001172}},   {"sfa", {13.35, 0.09202}},
-        {"shd", {0.1794, 0.001061}}, {"ssd", {0.1703, 0.002367}},
+        {"bp", {0, 0.1096, 1.36}},           {"elas", {0.3944, 0.0001032, 1.00}},
+        {"encc", {0.408, 0.03997, 1.00}},    {"fbs", {2.814, 0.04467, 1.00}},
+        {"gc", {44.3, 1.841, 1.68}},         {"gcs", {0, 0.05334, 1.00}},
+        {"gem", {0.06047, 0.02163, 1.00}},   {"lgbs", {0.2533, 0.0351, 1.42}},
+        {"msa", {67.18, 2.053, 1.60}},       {"ncc", {0.1778, 0.006723, 1.00}},
+        {"sad", {0.09837, 0.0008427, 1.00}}, {"sfa", {63.24, 0.05516, 1.68}},
+        {"shd", {0.1293, 0.001468, 1.00}},   {"ssd", {0.09233, 0.002877, 1.00}},
     };
     return m;
   }();
@@ -57,11 +65,12 @@ double JobSeconds(const CostModel& model, const FrameCostInput& frame, const std
   const double mp = Megapixels(frame);
   const MatcherCost& c = it->second;
   return model.worker_start_s + model.job_fixed_s + model.eval_s_per_mp * mp * evaluations +
-         mp * (c.per_mp + c.per_mp_level * frame.levels);
+         std::pow(mp, c.mp_exponent) * (c.per_mp + c.per_mp_level * frame.levels);
 }
 
 double RenderSeconds(const CostModel& model, const FrameCostInput& frame) {
-  return model.render_s_per_mp_sample * Megapixels(frame) * frame.samples_per_pixel * 3;
+  return (model.render_s_per_mp + model.render_s_per_mp_sample * frame.samples_per_pixel) *
+         Megapixels(frame) * 3;
 }
 
 double ListScheduleSeconds(const std::vector<double>& job_seconds, int slots) {

@@ -13,17 +13,23 @@
 
 namespace thirdeye::experiments {
 
-// One matcher's single-thread match time: MP * (per_mp + per_mp_level * levels).
+// One matcher's single-thread match time:
+// MP^mp_exponent * (per_mp + per_mp_level * levels). The exponent is above 1
+// for matchers whose work per pixel grows with the image (segments, graph-cut
+// and message-passing iterations).
 struct MatcherCost {
   double per_mp = 0;        // seconds per megapixel, whatever the disparity range
   double per_mp_level = 0;  // seconds per megapixel and disparity level
+  double mp_exponent = 1;
 };
 
 struct CostModel {
   double worker_start_s = 0;  // per job: the worker process starting and reading the plan
   double job_fixed_s = 0;     // per job: loading the frame, writing the record
   double eval_s_per_mp = 0;   // per prediction-error evaluation (primary and each variant)
-  // Rendering, per megapixel, sample per pixel and view (three views a frame).
+  // Rendering, per megapixel and view (three views a frame): a part for ground
+  // truth, sensor and cache whatever the samples, and one per sample per pixel.
+  double render_s_per_mp = 0;
   double render_s_per_mp_sample = 0;
   // A rendered frame's disparity levels are known only once it is rendered:
   // estimated as focal_px * baseline_m / render_near_depth_m + 1.

@@ -14,8 +14,9 @@ CostModel HandModel() {
   m.worker_start_s = 0.1;
   m.job_fixed_s = 0.2;
   m.eval_s_per_mp = 0.5;
+  m.render_s_per_mp = 4.0;
   m.render_s_per_mp_sample = 2.0;
-  m.matchers = {{"sad", {1.0, 0.01}}, {"ssd", {0.0, 0.1}}};
+  m.matchers = {{"sad", {1.0, 0.01}}, {"ssd", {0.0, 0.1}}, {"gc", {1.0, 0.0, 2.0}}};
   return m;
 }
 
@@ -25,11 +26,13 @@ TEST(CostModel, JobSecondsAddStartEvaluationsAndMatchTerms) {
   EXPECT_DOUBLE_EQ(JobSeconds(HandModel(), frame, "sad", 2), 1.5);
   // 0.3 + 0.25 + 0.5 * 0.1 * 40
   EXPECT_DOUBLE_EQ(JobSeconds(HandModel(), frame, "ssd", 1), 2.55);
+  // 0.3 + 0.25 + 0.5^2 * 1.0: twice the pixels, four times the time
+  EXPECT_DOUBLE_EQ(JobSeconds(HandModel(), frame, "gc", 1), 0.8);
 }
 
 TEST(CostModel, RenderSecondsCountThreeViews) {
-  // 2.0 s per MP and sample * 0.5 MP * 8 samples * 3 views
-  EXPECT_DOUBLE_EQ(RenderSeconds(HandModel(), {1000, 500, 40, 8}), 24.0);
+  // (4.0 s per MP + 2.0 s per MP and sample * 8 samples) * 0.5 MP * 3 views
+  EXPECT_DOUBLE_EQ(RenderSeconds(HandModel(), {1000, 500, 40, 8}), 30.0);
 }
 
 TEST(CostModel, UnknownMatcherIsAnErrorNamingIt) {
@@ -74,13 +77,13 @@ TEST(CostModel, ShardEstimateSumsItsFramesAndSchedulesItsJobs) {
   const CostEstimate e = EstimateShard(plan, hand, HandModel(), Shard{1, 2}, 2);
   EXPECT_EQ(e.frames, 2);
   EXPECT_EQ(e.jobs, 4);
-  EXPECT_DOUBLE_EQ(e.render_core_s, 2.0 * 1 * 4 * 3);
+  EXPECT_DOUBLE_EQ(e.render_core_s, (4.0 + 2.0 * 4) * 1 * 3);
   // sad: 0.3 + 1.0 + 1.1 = 2.4; ssd: 0.3 + 1.0 + 1.0 = 2.3; twice each.
   EXPECT_DOUBLE_EQ(e.job_core_s, 2 * (2.4 + 2.3));
-  // Renders on both slots (24 / 2), then sad|ssd, then the second sad on the
-  // slot freed by ssd at 2.3 and ssd at 2.4: 12 + 4.7.
-  EXPECT_DOUBLE_EQ(e.wall_s, 12 + 4.7);
-  EXPECT_DOUBLE_EQ(e.CoreHours(), (24 + 9.4) / 3600);
+  // Renders on both slots (36 / 2), then sad|ssd, then the second sad on the
+  // slot freed by ssd at 2.3 and ssd at 2.4: 18 + 4.7.
+  EXPECT_DOUBLE_EQ(e.wall_s, 18 + 4.7);
+  EXPECT_DOUBLE_EQ(e.CoreHours(), (36 + 9.4) / 3600);
 }
 
 }  // namespace

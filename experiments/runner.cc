@@ -218,7 +218,8 @@ void PrintEstimate(const Plan& plan, const nlohmann::json& plan_json, const Shar
   const std::vector<FrameCostInput> frames = PlanFrameCosts(plan, plan_json);
   const CostEstimate all = EstimateShard(plan, frames, model, Shard{}, 1);
   std::printf(
-      "estimate (experiments/cost_model.cc, measured on results/quick and results/middlebury):\n"
+      "estimate (experiments/cost_model.cc, measured on results/quick, results/middlebury and "
+      "results/bench/cost-800x600):\n"
       "  %d frames (%.3g core-h rendering), %d jobs (%.3g core-h): %.3g core-hours\n"
       "  wall on N shards of one job at a time:",
       all.frames, all.render_core_s / 3600, all.jobs, all.job_core_s / 3600, all.CoreHours());

@@ -3,17 +3,23 @@
 to the job records and run metadata of committed runs, and prints the
 constants as C++ for that file.
 
-    python3 scripts/fit-cost-model.py results/quick results/middlebury
+    python3 scripts/fit-cost-model.py results/quick results/middlebury \
+        --bench results/bench/cost-800x600
 
-Per matcher, the match time of a job (its record's match_seconds, one thread)
-is fitted as MP * (per_mp + per_mp_level * levels) by least squares on
-match_seconds / MP against the disparity levels (max - min + 1); a negative
-slope is clamped to zero. The rest of a job's recorded wall time is fitted as
+Per matcher, the match time of a job (one thread) is fitted as
+MP^e * (per_mp + per_mp_level * levels): for each exponent e on a grid, least
+squares of time / MP^e against the disparity levels (max - min + 1, slope
+clamped to >= 0), keeping the e with the smallest squared relative error. The
+match time is the record's match_seconds, less what the job spent off the CPU
+(wall_seconds - cpu_seconds), so records of a loaded machine count by CPU.
+The rest of a job's recorded wall time is fitted as
 fixed + per_mp_eval * MP * evaluations (primary prediction error plus
 variants). What the records do not see, the worker process start, comes from
-the run without renders (wall x slots - sum of record walls, per job), and the
-renderer's cost from the run with renders (the remainder, per megapixel,
-sample and view). Only the standard library: runs where numpy is absent.
+the run without renders (wall x slots - sum of record walls, per job). The
+renderer's constants come from two timed renders (experiments/cost_model.cc
+says which). --bench runs join only the per-matcher fit: they give the
+resolution exponent (the other runs are all 0.1-0.17 MP). Only the standard
+library: runs where numpy is absent.
 """
 import glob
 import json
@@ -50,10 +56,28 @@ def line_fit(xs, ys):
     return my - b * mx, b
 
 
-def main(run_dirs):
+def match_cpu(r):
+    return max(1e-4, r["match_seconds"] - max(0.0, r["wall_seconds"] - r["cpu_seconds"]))
+
+
+def fit_matcher(mine):
+    """(per_mp, per_mp_level, exponent) for [(mp, levels, seconds)]."""
+    best = None
+    for step in range(51):
+        e = 1.0 + 0.02 * step
+        a, b = line_fit([j[1] for j in mine], [j[2] / j[0] ** e for j in mine])
+        if a < 0:  # keep both terms non-negative: all of it per level
+            a, b = 0.0, sum(j[2] / j[0] ** e for j in mine) / sum(j[1] for j in mine)
+        err = sum(((j[0] ** e * (a + b * j[1])) / j[2] - 1) ** 2 for j in mine)
+        if best is None or err < best[0]:
+            best = (err, a, b, e)
+    return best[1:]
+
+
+def main(run_dirs, bench_dirs):
     jobs = []  # (run, record, mp, levels, evaluations)
     runs = {}
-    for d in run_dirs:
+    for d in run_dirs + bench_dirs:
         with open(os.path.join(d, "plan.json")) as f:
             plan = json.load(f)
         evaluations = 1 + len(plan["evaluation"]["variants"])
@@ -65,23 +89,20 @@ def main(run_dirs):
             jobs.append(job)
             runs[d]["jobs"].append(job)
 
-    print("// Fitted by scripts/fit-cost-model.py " + " ".join(run_dirs))
+    print("// Fitted by scripts/fit-cost-model.py " + " ".join(sys.argv[1:]))
     matchers = list(dict.fromkeys(j[1]["matcher"] for j in jobs))  # as first seen (sorted paths)
     for m in matchers:
-        mine = [j for j in jobs if j[1]["matcher"] == m]
-        a, b = line_fit([j[3] for j in mine], [j[1]["match_seconds"] / j[2] for j in mine])
-        if a < 0:  # keep both terms non-negative: all of it per level
-            a, b = 0.0, sum(j[1]["match_seconds"] for j in mine) / sum(j[2] * j[3] for j in mine)
-        print(f'    {{"{m}", {{{a:.4g}, {b:.4g}}}}},')
+        a, b, e = fit_matcher([(j[2], j[3], match_cpu(j[1])) for j in jobs if j[1]["matcher"] == m])
+        print(f'    {{"{m}", {{{a:.4g}, {b:.4g}, {e:.2f}}}}},')
+    jobs = [j for j in jobs if j[0] in run_dirs]
 
     fixed, per_mp_eval = line_fit([j[2] * j[4] for j in jobs],
                                   [j[1]["wall_seconds"] - j[1]["match_seconds"] for j in jobs])
     print(f"job_fixed_s = {fixed:.4g}, eval_s_per_mp = {per_mp_eval:.4g}")
 
     no_render = [d for d in run_dirs if runs[d]["meta"]["frames_rendered"] == 0]
-    rendered = [d for d in run_dirs if runs[d]["meta"]["frames_rendered"] > 0]
-    if not no_render or not rendered:
-        sys.exit("need one run without renders (worker start) and one with (render cost)")
+    if not no_render:
+        sys.exit("need one run without renders (worker start)")
 
     def unexplained(d):
         meta = runs[d]["meta"]
@@ -90,33 +111,12 @@ def main(run_dirs):
     d = no_render[0]
     start = unexplained(d) / len(runs[d]["jobs"])
     print(f"worker_start_s = {start:.4g}   # from {d}")
-    d = rendered[0]
-    samples = 0.0
-    for c in runs[d]["plan"]["cases"]:
-        frames = len(c["frames"])
-        mps = {(j[1]["size"][0] * j[1]["size"][1] / 1e6) for j in runs[d]["jobs"] if j[1]["case"] == c["name"]}
-        spp = render_spp(d, c)
-        samples += frames * max(mps) * spp * 3
-    render = (unexplained(d) - start * len(runs[d]["jobs"])) / samples
-    print(f"render_s_per_mp_sample = {render:.4g}   # from {d}")
-
-
-def render_spp(run_dir, case):
-    """samples_per_pixel of a rendered case: its overrides, else its render config."""
-    for o in case.get("overrides", []):
-        if o.startswith("quality.samples_per_pixel="):
-            return float(o.split("=", 1)[1])
-    path = case["render_config"]
-    if not os.path.exists(path):  # recorded on another machine: the config of this checkout
-        path = os.path.join("configs", "render", os.path.basename(path))
-    with open(path) as f:
-        for line in f:
-            if line.strip().startswith("samples_per_pixel:"):
-                return float(line.split(":", 1)[1].split("#")[0])
-    sys.exit(f"{path}: no quality.samples_per_pixel")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    bench = [args[i + 1] for i, a in enumerate(args) if a == "--bench" and i + 1 < len(args)]
+    runs = [a for i, a in enumerate(args) if a != "--bench" and (i == 0 or args[i - 1] != "--bench")]
+    if len(runs) < 2:
         sys.exit(__doc__)
-    main(sys.argv[1:])
+    main(runs, bench)
