@@ -20,9 +20,14 @@ shift 3
 [[ -f $config ]] || { echo "slurm-submit.sh: no config file $config" >&2; exit 2; }
 script=$(dirname "$0")/slurm-run.sh
 mkdir -p "$out/logs/slurm"
-array=$(sbatch --parsable --array="1-$shards" "$@" "$script" "$config" "$out" "$shards")
+# Slurm's own messages (a time limit, a cancellation) go to the task's log
+# too; append, since the task itself writes there.
+logs=$out/logs/slurm
+array=$(sbatch --parsable --array="1-$shards" --output="$logs/%A_%a.log" --open-mode=append \
+  "$@" "$script" "$config" "$out" "$shards")
 array=${array%%;*}  # "id;cluster" on multi-cluster installations
-report=$(sbatch --parsable --dependency="afterok:$array" --kill-on-invalid-dep=yes --cpus-per-task=1 --job-name=thirdeye-report \
+report=$(sbatch --parsable --dependency="afterok:$array" --kill-on-invalid-dep=yes \
+  --cpus-per-task=1 --job-name=thirdeye-report --output="$logs/%j_report.log" --open-mode=append \
   "$@" "$script" --report "$out")
 report=${report%%;*}
 echo "array $array"
