@@ -45,6 +45,7 @@ die() {
 }
 
 # --- Preconditions -----------------------------------------------------------
+[[ $(id -u) == 0 ]] || skip "a private Slurm cluster needs root (slurmd runs jobs as their user)"
 [[ -x $bin ]] || die "no thirdeye executable at $bin (build first: bash scripts/build.sh)"
 [[ -d $THIRDEYE_DATA/middlebury/2001/tsukuba ]] ||
   die "no Tsukuba under THIRDEYE_DATA=$THIRDEYE_DATA (the test needs the real data)"
@@ -54,7 +55,6 @@ python3 -c 'import json' 2>/dev/null || die "python3 is missing"
 install_packages() {
   command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v munged >/dev/null &&
     return 0
-  [[ $(id -u) == 0 ]] || skip "slurm-wlm and munge are not installed and installing them needs root"
   command -v apt-get >/dev/null || skip "slurm-wlm and munge are not installed and there is no apt-get"
   say "installing slurm-wlm and munge"
   export DEBIAN_FRONTEND=noninteractive
@@ -64,7 +64,6 @@ install_packages() {
       skip "apt-get could not install slurm-wlm and munge"
   fi
 }
-[[ $(id -u) == 0 ]] || skip "a private Slurm cluster needs root (slurmd runs jobs as their user)"
 install_packages
 
 # --- The cluster ---------------------------------------------------------------

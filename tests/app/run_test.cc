@@ -65,6 +65,9 @@ TEST(Run, DryRunPrintsThePlanAndWritesNothing) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("16 jobs"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("noisy/000003/shd"), std::string::npos) << r.output;
+  // The cost model's estimate for the whole plan and this shard.
+  EXPECT_NE(r.output.find("core-hours"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("shard 1/1 with"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir + "/out"));
   const CliRun bad = Thirdeye("run " + dir + "/tiny.yaml --out " + dir + "/out --shard 4/3");
   EXPECT_EQ(bad.exit_code, 1);
