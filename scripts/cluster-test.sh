@@ -70,8 +70,14 @@ install_packages
 tmp=$(mktemp -d /tmp/thirdeye-cluster.XXXXXX)
 chmod 755 "$tmp"
 daemon_pids=()
+par=""
 cleanup() {
   local rc=$?
+  # A failure while the GNU parallel shards run leaves no runner behind.
+  if [[ -n $par ]] && kill -0 "$par" 2>/dev/null; then
+    for f in "$tmp"/runs/shard-*.pid; do kill -KILL "$(cat "$f" 2>/dev/null)" 2>/dev/null || true; done
+    kill "$par" 2>/dev/null || true
+  fi
   # Jobs first, while slurmctld is up, then the daemons in reverse order, then
   # any job step daemon of this cluster that outlived them.
   if [[ -f $tmp/slurmctld.pid ]]; then
@@ -86,7 +92,7 @@ cleanup() {
   done
   for pid in $(pgrep -x slurmstepd); do
     tr '\0' '\n' 2>/dev/null <"/proc/$pid/environ" | grep -qx "SLURM_CONF=$tmp/slurm.conf" &&
-      daemon_pids+=("$pid") && kill "$pid" 2>/dev/null
+      daemon_pids+=("$pid") && { kill "$pid" 2>/dev/null || true; }
   done
   for pid in "${daemon_pids[@]}"; do
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
@@ -324,13 +330,14 @@ parallel_kill_rerun() {
   # exactly shard 2 can be killed.
   parallel --line-buffer "echo \$\$ > $work/shard-{}.pid; exec $bin --quiet run $config --out $out --shard {}/3 --jobs 1 --no-report" ::: 1 2 3 \
     >"$work/parallel.log" 2>&1 &
-  local par=$!
+  par=$!
   wait_first_record "$out" 2
   wait_for_file "$work/shard-2.pid" || die "shard 2 wrote no pid file"
   pid=$(cat "$work/shard-2.pid")
   kill -KILL "$pid"
   say "killed shard 2 (pid $pid) with SIGKILL"
-  wait "$par" && die "parallel reported success although shard 2 was killed" || true
+  if wait "$par"; then die "parallel reported success although shard 2 was killed"; fi
+  par=""
   assert_partial "$out" 2
   parallel "$bin" --quiet run "$config" --out "$out" --shard {}/3 --jobs 1 --no-report ::: 2 \
     >"$work/parallel-rerun.log" 2>&1 || die "the rerun of shard 2 failed: $(tail -5 "$work/parallel-rerun.log")"
