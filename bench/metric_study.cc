@@ -238,12 +238,13 @@ double Margin(const std::map<std::string, CaseScore>& s, const std::string& skip
 
 int main(int argc, char** argv) {
   CLI::App app{"Rank agreement of candidate prediction errors with ground truth"};
-  std::vector<std::string> runs, candidates;
+  std::vector<std::string> runs, candidates, only_cases;
   double gap = 5;
   std::string out_dir;
   app.add_option("--run", runs, "experiment output directory with disparities")->required();
   app.add_option("--candidate", candidates, "prediction-error options key=value,...");
   app.add_option("--gap", gap, "decisive pairs: bad1 difference in points");
+  app.add_option("--case", only_cases, "score only these cases (default all)");
   app.add_option("--out", out_dir, "write metric_study.json and .md here");
   CLI11_PARSE(app, argc, argv);
   if (candidates.empty()) candidates = DefaultGrid();
@@ -252,7 +253,10 @@ int main(int argc, char** argv) {
     for (const auto& r : runs) {
       auto f = LoadRun(r);
       std::fprintf(stderr, "metric_study: %s: %zu frames\n", r.c_str(), f.size());
-      for (auto& x : f) frames.push_back(std::move(x));
+      for (auto& x : f)
+        if (only_cases.empty() ||
+            std::find(only_cases.begin(), only_cases.end(), x.case_name) != only_cases.end())
+          frames.push_back(std::move(x));
     }
     std::vector<std::string> cases;
     std::vector<std::map<std::string, CaseScore>> scores;

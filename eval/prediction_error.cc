@@ -1,6 +1,7 @@
 #include "eval/prediction_error.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -301,6 +302,32 @@ struct Comparisons {
   cv::Mat incomplete;  // CV_8UC1: centre defined but window not complete (kRequireFull)
 };
 
+// One 64-bit word per pixel over the neighbours of a window of radius r (at
+// most 64 of them): bit j (row-major, centre skipped) is test(neighbour,
+// pixel). Neighbours outside the image give 0.
+template <typename Test>
+std::vector<uint64_t> NeighbourBits(const cv::Mat& img, int r, Test test) {
+  const int w = img.cols, h = img.rows;
+  std::vector<uint64_t> out(static_cast<size_t>(w) * h, 0);
+  ParallelFor(0, h, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    const float* c = img.ptr<float>(y);
+    uint64_t* o = out.data() + static_cast<size_t>(y) * w;
+    int j = 0;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const int qy = y + dy;
+        const uint64_t bit = uint64_t{1} << j++;
+        if (qy < 0 || qy >= h) continue;
+        const float* q = img.ptr<float>(qy) + dx;
+        const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+        for (int x = x0; x < x1; ++x) o[x] |= test(q[x], c[x]) ? bit : 0;
+      }
+  });
+  return out;
+}
+
 Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::Mat>& target,
                     const cv::Mat& centre_defined, const PredictionErrorOptions& o) {
   const int w = centre_defined.cols, h = centre_defined.rows, r = o.window / 2,
@@ -405,7 +432,22 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
 
   // Census: the bit of neighbour q is I(q) < I(p), per channel; a bit differs
   // when the two views disagree; undefined neighbours are skipped (or make
-  // the window incomplete).
+  // the window incomplete). Windows up to 7x7 use one 64-bit word per pixel
+  // and channel.
+  const int neighbours = o.window * o.window - 1;
+  std::vector<std::vector<uint64_t>> pred_bits, target_bits;
+  std::vector<uint64_t> valid;
+  if (neighbours <= 64) {
+    for (int c = 0; c < nc; ++c) {
+      // NaN (undefined) neighbours compare false; `valid` leaves them out.
+      const auto darker = [](float q, float p) { return q < p; };
+      pred_bits.push_back(NeighbourBits(pred[c], r, darker));
+      target_bits.push_back(NeighbourBits(target[c], r, darker));
+    }
+    cv::Mat defined_f;
+    defined.convertTo(defined_f, CV_32F);
+    valid = NeighbourBits(defined_f, r, [](float q, float) { return q > 0; });
+  }
   ParallelFor(0, h, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     for (int x = 0; x < w; ++x) {
@@ -415,17 +457,24 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
         continue;
       }
       int bits = 0, differ = 0;
-      for (int dy = -r; dy <= r; ++dy) {
-        const int qy = y + dy;
-        if (qy < 0 || qy >= h) continue;
-        for (int dx = -r; dx <= r; ++dx) {
-          const int qx = x + dx;
-          if ((dx == 0 && dy == 0) || qx < 0 || qx >= w || !defined.at<uchar>(qy, qx)) continue;
-          for (int c = 0; c < nc; ++c) {
-            const bool bp = pred[c].at<float>(qy, qx) < pred[c].at<float>(y, x);
-            const bool bt = target[c].at<float>(qy, qx) < target[c].at<float>(y, x);
-            ++bits;
-            differ += bp != bt;
+      if (!valid.empty()) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        bits = nc * std::popcount(valid[i]);
+        for (int c = 0; c < nc; ++c)
+          differ += std::popcount((pred_bits[c][i] ^ target_bits[c][i]) & valid[i]);
+      } else {
+        for (int dy = -r; dy <= r; ++dy) {
+          const int qy = y + dy;
+          if (qy < 0 || qy >= h) continue;
+          for (int dx = -r; dx <= r; ++dx) {
+            const int qx = x + dx;
+            if ((dx == 0 && dy == 0) || qx < 0 || qx >= w || !defined.at<uchar>(qy, qx)) continue;
+            for (int c = 0; c < nc; ++c) {
+              const bool bp = pred[c].at<float>(qy, qx) < pred[c].at<float>(y, x);
+              const bool bt = target[c].at<float>(qy, qx) < target[c].at<float>(y, x);
+              ++bits;
+              differ += bp != bt;
+            }
           }
         }
       }

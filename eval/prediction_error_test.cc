@@ -371,6 +371,41 @@ TEST(PredictionErrorDefault, AOnePixelErrorOnTextureIsDetected) {
   }
 }
 
+// The census comparison's per-pixel bit fraction against a direct count, on
+// a noisy pair with holes (undefined neighbours are left out of both counts).
+TEST(PredictionError, CensusFractionMatchesADirectCount) {
+  const int w = 40, h = 30, r = 2;
+  cv::Mat ref(h, w, CV_32F), third(h, w, CV_32F);
+  cv::RNG rng(7);
+  rng.fill(ref, cv::RNG::UNIFORM, 0, 255);
+  rng.fill(third, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat disp = ConstantDisparity(ref, 0);
+  disp(cv::Rect(10, 5, 4, 6)).setTo(kNaN);
+  const auto g = TripletGeometry::Collinear(TestCamera(w, h), 1);
+  PredictionErrorOptions o;
+  o.comparison = Comparison::kCensus;
+  o.window = 2 * r + 1;
+  o.search_radius = 0;
+  o.informative = false;
+  o.keep_images = true;
+  const auto res = ComputePredictionError(ref, third, disp, g, o);
+  const auto defined = [&](int y, int x) { return std::isfinite(disp.at<float>(y, x)); };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!defined(y, x)) continue;
+      int bits = 0, differ = 0;
+      for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
+        for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+          if ((qx == x && qy == y) || !defined(qy, qx)) continue;
+          ++bits;
+          differ += (third.at<float>(qy, qx) < third.at<float>(y, x)) !=
+                    (ref.at<float>(qy, qx) < ref.at<float>(y, x));
+        }
+      ASSERT_FLOAT_EQ(res.error.at<float>(y, x), float(double(differ) / bits))
+          << "at " << x << "," << y;
+    }
+}
+
 TEST(PredictionError, SearchAcceptsNearbyDisparitiesOnly) {
   const int w = 120, h = 80;
   const double k = 2, d = 3;
