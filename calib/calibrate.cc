@@ -136,12 +136,16 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
     const int n = static_cast<int>(std::count_if(pts.begin(), pts.end(), Valid));
     if (n < min_points) {
       frames[f].note[c] = fmt::format("only {} of {} points", n, data.board.NumPoints());
+      frames[f].dropped[c] = DropReason::kTooFewPoints;
       continue;
     }
-    auto dup = std::find_if(used.begin(), used.end(),
-                            [&](int g) { return SamePoints(data.points[g][c], pts); });
+    auto dup =
+        opt.keep_repeated_frames ? used.end() : std::find_if(used.begin(), used.end(), [&](int g) {
+          return SamePoints(data.points[g][c], pts);
+        });
     if (dup != used.end()) {
       frames[f].note[c] = "identical to frame " + data.frame_keys[*dup];
+      frames[f].dropped[c] = DropReason::kRepeated;
       continue;
     }
     used.push_back(f);
@@ -216,6 +220,7 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
         next.push_back(kept[i]);
       } else {
         frames[used[kept[i]]].note[c] = fmt::format("initial RMS {:.2f} px", errs[i]);
+        frames[used[kept[i]]].dropped[c] = DropReason::kInitialMisfit;
         log.push_back(
             fmt::format("camera '{}': frame {} dropped at initialisation (RMS {:.2f} px > "
                         "{:.2f})",
@@ -237,6 +242,7 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
     init.cam_from_board[f] = FromRvecTvec(rvecs[i], tvecs[i]);
     init.frame_rms[f] = per_view.at<double>(static_cast<int>(i));
     frames[f].note[c].clear();
+    frames[f].dropped[c] = DropReason::kNone;
   }
   log.push_back(
       fmt::format("camera '{}': initial fx {:.1f} fy {:.1f} cx {:.1f} cy {:.1f} from {} "
@@ -341,6 +347,7 @@ struct Observation {
   int camera, frame, point;
   double u, v, bx, by;
   bool outlier = false;
+  std::string reason{};  // why it was rejected
 };
 
 ceres::CostFunction* MakeCost(DistortionModel model, const Observation& o) {
@@ -541,6 +548,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     res.frames[f].key = data.frame_keys[f];
     res.frames[f].rms_px.assign(nc, kNaN);
     res.frames[f].note.assign(nc, "");
+    res.frames[f].dropped.assign(nc, DropReason::kNone);
   }
 
   // 1. Each camera alone, then the camera poses over the view graph.
@@ -612,6 +620,8 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
       ++counts.second;
       if (all[i] > limit) {
         obs[i].outlier = true;
+        obs[i].reason =
+            fmt::format("residual {:.3f} px > {:.3f} px (round {})", all[i], limit, round);
         ++counts.first;
         ++fresh;
       }
@@ -619,6 +629,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     for (const auto& [cf, counts] : per_obs) {
       if (counts.first <= opt.max_outlier_fraction * counts.second) continue;
       const auto [c, f] = cf;
+      res.frames[f].dropped[c] = DropReason::kOutliers;
       res.frames[f].note[c] =
           fmt::format("{} of {} points were outliers", counts.first, counts.second);
       res.log.push_back(fmt::format("camera '{}': frame {} dropped ({})", data.camera_names[c],
@@ -626,6 +637,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
       for (Observation& o : obs) {
         if (o.camera == c && o.frame == f && !o.outlier) {
           o.outlier = true;
+          o.reason = "its frame was dropped (" + res.frames[f].note[c] + ")";
           ++fresh;
         }
       }
@@ -656,8 +668,8 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
   double total_sq = 0;
   for (const Observation& o : obs) {
     const Eigen::Vector2d r = EvalResidual(opt.model, o, cams[o.camera], frames[o.frame]);
-    res.residuals.push_back(
-        {o.camera, o.frame, o.point, cv::Point2f(o.u, o.v), cv::Point2f(r.x(), r.y()), o.outlier});
+    res.residuals.push_back({o.camera, o.frame, o.point, cv::Point2f(o.u, o.v),
+                             cv::Point2f(r.x(), r.y()), o.outlier, o.reason});
     cam_all_sq[o.camera] += r.squaredNorm();
     ++cam_all_n[o.camera];
     if (o.outlier) {

@@ -41,6 +41,10 @@ struct CalibrationOptions {
   int min_frames_per_camera = 3;
   int max_iterations = 200;
   bool compute_covariance = true;
+  // Views identical to an earlier one are normally dropped (a file given
+  // twice). A bootstrap resample repeats frames on purpose, each copy
+  // weighing as one more draw, so it keeps them.
+  bool keep_repeated_frames = false;
 
   std::string Check() const;
 };
@@ -61,10 +65,20 @@ struct CameraResult {
   std::vector<double> stddev;  // see NumCameraParams; empty without covariance
 };
 
+// Why a camera's view of a frame was left out.
+enum class DropReason {
+  kNone,           // used, or not seen
+  kTooFewPoints,   // a partial view
+  kRepeated,       // identical to an earlier view
+  kInitialMisfit,  // its points do not fit a single-camera model with the other frames
+  kOutliers,       // too many of its points were outliers in the joint solve
+};
+
 struct FrameResult {
   std::string key;
   std::vector<double> rms_px;     // per camera, NaN when not seen or dropped
   std::vector<std::string> note;  // per camera: why it was dropped ("" = used / not seen)
+  std::vector<DropReason> dropped;  // per camera
   Rigid3d rig_from_board;
   bool used = false;
 };
@@ -75,6 +89,9 @@ struct Residual {
   cv::Point2f observed;
   cv::Point2f error;  // predicted - observed, pixels
   bool outlier;
+  // Why an outlier was rejected (its residual against the limit of its
+  // round, or its frame dropped whole); empty for inliers.
+  std::string reason{};
 };
 
 struct CalibrationResult {
