@@ -425,6 +425,11 @@ class Refiner {
     sopt.parameter_tolerance = 1e-12;
     sopt.num_threads = 1;  // deterministic
     sopt.logging_type = ceres::SILENT;
+    // rational8's coefficients are nearly collinear on a small board: the
+    // damped normal equations can fail to factor several times in a row
+    // before the damping has grown enough, which is not a failure of the data
+    // (a solve that succeeded within Ceres' default of 5 is unchanged).
+    sopt.max_num_consecutive_invalid_steps = 40;
     ceres::Solver::Summary summary;
     ceres::Solve(sopt, problem_.get(), &summary);
     return summary;

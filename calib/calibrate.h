@@ -76,8 +76,8 @@ enum class DropReason {
 
 struct FrameResult {
   std::string key;
-  std::vector<double> rms_px;     // per camera, NaN when not seen or dropped
-  std::vector<std::string> note;  // per camera: why it was dropped ("" = used / not seen)
+  std::vector<double> rms_px;       // per camera, NaN when not seen or dropped
+  std::vector<std::string> note;    // per camera: why it was dropped ("" = used / not seen)
   std::vector<DropReason> dropped;  // per camera
   Rigid3d rig_from_board;
   bool used = false;
