@@ -1,10 +1,10 @@
 thirdeye_add_library(calib
-  SOURCES board.cc calibrate.cc compare.cc detect.cc observations.cc rectify.cc report.cc sources.cc
-          uncertainty.cc
+  SOURCES board.cc bootstrap.cc calibrate.cc compare.cc detect.cc model_selection.cc
+          observations.cc rectify.cc report.cc sources.cc uncertainty.cc
   DEPS thirdeye_core thirdeye_io Ceres::ceres ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 thirdeye_add_test(calib_test
-  SOURCES calibrate_test.cc detect_test.cc real_data_test.cc
+  SOURCES calibrate_test.cc checks_test.cc detect_test.cc real_data_test.cc
   DEPS thirdeye_calib)
 
 # Calibration of the renderer's captures (the renderer module is added after

@@ -9,99 +9,15 @@
 
 #include "calib/detect.h"
 #include "calib/reprojection_cost.h"
+#include "calib/synthetic_rig.h"
 #include "calib/uncertainty.h"
 #include "core/error.h"
 
 namespace thirdeye::calib {
 namespace {
 
-Eigen::Matrix3d RotXYZ(double ax_deg, double ay_deg, double az_deg) {
-  const double d = M_PI / 180;
-  return (Eigen::AngleAxisd(az_deg * d, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(ay_deg * d, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(ax_deg * d, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-// A known three-camera rig looking at a board in varied poses. `scale`
-// multiplies the 640x480 sensor and the focal lengths; `tangential` adds
-// decentring distortion to the truth.
-struct SyntheticRig {
-  std::vector<Camera> cameras;
-  std::vector<Rigid3d> cam_from_rig;
-  std::vector<Rigid3d> rig_from_board;
-  BoardSpec board;
-  int width, height;
-
-  SyntheticRig(int num_frames, int scale = 1, bool tangential = true, int cols = 9, int rows = 6)
-      : width(640 * scale), height(480 * scale) {
-    board.cols = cols;
-    board.rows = rows;
-    board.square_m = 0.4 / (cols + 1);
-    const double f[3] = {620, 600, 640};
-    for (int c = 0; c < 3; ++c) {
-      Camera cam =
-          Camera::Pinhole(width, height, f[c] * scale, (322 + 2 * c) * scale, (238 - c) * scale);
-      cam.fy = cam.fx * 1.001;
-      cam.model = DistortionModel::kOpenCV5;
-      cam.distortion = {-0.12 + 0.02 * c,
-                        0.08,
-                        tangential ? 0.0005 : 0,
-                        tangential ? -0.0003 : 0,
-                        -0.02,
-                        0,
-                        0,
-                        0};
-      cameras.push_back(cam);
-    }
-    // Camera centres at x = 0, 0.12, 0.30 m, slightly rotated.
-    const Eigen::Vector3d centres[3] = {{0, 0, 0}, {0.12, 0.002, -0.001}, {0.30, -0.004, 0.003}};
-    const Eigen::Matrix3d rots[3] = {Eigen::Matrix3d::Identity(), RotXYZ(0.5, -1.5, 0.3),
-                                     RotXYZ(-0.8, -3.0, -0.6)};
-    for (int c = 0; c < 3; ++c) cam_from_rig.emplace_back(rots[c], -rots[c] * centres[c]);
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u(-1, 1);
-    const Eigen::Vector3d half(0.5 * (cols - 1) * board.square_m, 0.5 * (rows - 1) * board.square_m,
-                               0);
-    for (int i = 0; i < num_frames; ++i) {
-      const Eigen::Matrix3d r = RotXYZ(40 * u(rng), 40 * u(rng), 15 * u(rng));
-      const Eigen::Vector3d centre(0.15 + 0.3 * u(rng), 0.15 * u(rng), 0.8 + 0.2 * u(rng));
-      rig_from_board.emplace_back(r, centre - r * half);
-    }
-  }
-
-  double Baseline() const { return cam_from_rig[1].CenterInA().norm(); }
-
-  CalibrationData Observe(double noise_px, unsigned seed) const {
-    CalibrationData data;
-    data.board = board;
-    for (int c = 0; c < 3; ++c) data.AddCamera("cam" + std::to_string(c), {width, height});
-    std::mt19937 rng(seed);
-    std::normal_distribution<double> n(0, noise_px);
-    const auto obj = board.ObjectPoints();
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    for (size_t f = 0; f < rig_from_board.size(); ++f) {
-      for (int c = 0; c < 3; ++c) {
-        std::vector<cv::Point2f> pts;
-        int visible = 0;
-        for (const cv::Point3f& p : obj) {
-          const Eigen::Vector3d x =
-              cam_from_rig[c] * (rig_from_board[f] * Eigen::Vector3d(p.x, p.y, 0));
-          const Eigen::Vector2d px = cameras[c].Project(x);
-          const double nx = n(rng), ny = n(rng);
-          if (x.z() > 0 && px.x() >= 0 && px.y() >= 0 && px.x() < width && px.y() < height) {
-            pts.emplace_back(px.x() + nx, px.y() + ny);
-            ++visible;
-          } else {
-            pts.emplace_back(nan, nan);
-          }
-        }
-        if (3 * visible >= static_cast<int>(obj.size())) data.Add(c, std::to_string(f), pts);
-      }
-    }
-    return data;
-  }
-};
+using testing::RotXYZ;
+using testing::SyntheticRig;
 
 // Camera c's true parameters in the layout of CameraResult::stddev, the
 // rotation given as the rotation vector of estimate * truth^-1.
@@ -207,16 +123,35 @@ TEST(CrossValidate, DifferenceMatchesPredictionOnSyntheticData) {
   options.fix_tangential = true;
   constexpr int kRuns = 8;
   double sum_z2 = 0;
+  // Per quantity, the halves' difference in predicted sigmas, squared and
+  // summed over runs and cameras (E = 1 each; the rotation's is a 3D length).
+  Quantities quantity_z2{};
+  int quantity_n = 0;
   for (int run = 0; run < kRuns; ++run) {
     const CrossValidation cv = CrossValidate(rig.Observe(0.2, 300 + run), options, 0, 2);
     ASSERT_GT(cv.grid_points, 40);
     std::printf("split %d: rms difference %.4f px, predicted %.4f px, normalised %.3f\n", run,
                 cv.rms_difference_px, cv.rms_predicted_px, cv.normalized_rms);
     sum_z2 += cv.normalized_rms * cv.normalized_rms;
+    ASSERT_EQ(cv.quantity_difference.size(), 3u);
+    for (int c = 1; c < 3; ++c) {
+      for (int q = 0; q < kNumQuantities; ++q) {
+        quantity_z2[q] += std::pow(cv.quantity_difference[c][q] / cv.quantity_predicted[c][q], 2);
+      }
+      ++quantity_n;
+    }
   }
   const double ratio = std::sqrt(sum_z2 / kRuns);
   std::printf("cross-validation difference in predicted sigmas, pooled RMS: %.3f\n", ratio);
   EXPECT_NEAR(ratio, 1.0, 0.3);
+  // 16 draws per quantity: the pooled RMS of a unit Gaussian scatters by
+  // about 1/sqrt(2 * 16) = 18 %; 0.45 is 2.5 of those.
+  for (int q = 0; q < kNumQuantities; ++q) {
+    const double z = std::sqrt(quantity_z2[q] / quantity_n);
+    std::printf("half-split %s difference in predicted sigmas, pooled RMS: %.3f\n",
+                QuantityName(q).c_str(), z);
+    EXPECT_NEAR(z, 1.0, 0.45) << QuantityName(q);
+  }
 }
 
 TEST(BoardReprojectionCost, AnalyticJacobiansMatchNumeric) {

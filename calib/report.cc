@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 namespace thirdeye::calib {
@@ -16,7 +18,223 @@ std::string Sd(const CameraResult& c, int i, double scale = 1, int digits = 3) {
   return fmt::format(" ± {:.{}f}", c.stddev[i] * scale, digits);
 }
 
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::string ModelChoiceSection(const ModelSelection& sel) {
+  std::string out = fmt::format(
+      "\n## Model choice (--model auto: reprojection error on held-out frames, {} folds)\n",
+      sel.folds);
+  out += fmt::format("  {:<10} {:>12} {:>18} {:>8}\n", "model", "fit RMS px", "held-out RMS px",
+                     "points");
+  for (size_t m = 0; m < sel.scores.size(); ++m) {
+    const ModelScore& s = sel.scores[m];
+    const std::string name = DistortionModelName(s.model);
+    if (!s.failure.empty()) {
+      out += fmt::format("  {:<10} not scored: {}\n", name, s.failure);
+      continue;
+    }
+    out +=
+        fmt::format("  {:<10} {:>12.4f} {:>18.4f} {:>8}{}\n", name, s.fit_rms_px, s.heldout_rms_px,
+                    s.heldout_points, static_cast<int>(m) == sel.chosen ? "  <- chosen" : "");
+  }
+  out += fmt::format(
+      "  Each model is fitted without one fold of frames and scored on that fold (board poses "
+      "fitted, rig held fixed). A more flexible model is chosen only when it lowers the held-out "
+      "RMS by more than {:.0f} %. {} held-out point(s) that no model explains (misdetected "
+      "corners) are left out of every score.\n",
+      100 * sel.tolerance, sel.unexplained_points);
+  return out;
+}
+
+std::string OutlierSection(const CalibrationData& data, const CalibrationResult& res) {
+  std::string out = "\n## Outliers (points left out of the final solve, and why)\n";
+  std::map<std::pair<int, int>, std::vector<const Residual*>> by_view;  // (camera, frame)
+  for (const Residual& r : res.residuals) {
+    if (r.outlier) by_view[{r.camera, r.frame}].push_back(&r);
+  }
+  if (by_view.empty()) out += "  none\n";
+  for (const auto& [view, points] : by_view) {
+    const auto [c, f] = view;
+    const std::string& note = res.frames[f].note[c];
+    out += fmt::format("  {} frame {}: {} point(s)", data.camera_names[c], data.frame_keys[f],
+                       points.size());
+    if (!note.empty()) {
+      out += ", the whole frame was dropped (" + note + ")\n";
+      continue;
+    }
+    out += "\n";
+    for (const Residual* r : points) {
+      out += fmt::format("    point {} (row {}, column {}) at ({:.1f}, {:.1f}): {}\n", r->point,
+                         r->point / data.board.cols, r->point % data.board.cols, r->observed.x,
+                         r->observed.y, r->reason);
+    }
+  }
+  return out;
+}
+
+std::string FrameConsistencySection(const CalibrationData& data, const CalibrationResult& res,
+                                    const HeldOutResiduals* heldout) {
+  std::string out =
+      fmt::format("\n## Frame consistency ({} RMS against {:.0f} x the camera's median)\n",
+                  heldout ? "held-out" : "in-fit", kInconsistentFrameFactor);
+  const auto flags = InconsistentFrames(data, res, heldout);
+  if (flags.empty()) out += "  every frame fits the others\n";
+  for (const FrameFlag& flag : flags) {
+    out += fmt::format("  INCONSISTENT: {} frame {}: {}\n", data.camera_names[flag.camera],
+                       data.frame_keys[flag.frame], flag.why);
+  }
+  return out;
+}
+
+struct QuantityDisplay {
+  double scale;
+  const char* unit;
+  int digits;
+};
+
+QuantityDisplay DisplayOf(int q) {
+  const QuantityUnit u = DisplayUnit(q);
+  return {u.scale, u.unit, q == kRotation ? 4 : 3};
+}
+
+std::string QuantityLabel(const CalibrationData& data, int c, int q) {
+  return fmt::format("{} {}", data.camera_names[c], QuantityName(q));
+}
+
+// The table of covariance sigma against bootstrap spread and half-split
+// difference, with what to make of disagreements.
+std::string UncertaintyCheckSection(const CalibrationData& data, const CalibrationResult& res,
+                                    const Bootstrap* boot, const CrossValidation* cv) {
+  std::string out = "\n## Uncertainty check (covariance against empirical spreads)\n";
+  if (boot) {
+    out += fmt::format("  bootstrap: {} draws of the {} frames with replacement ({} redrawn)\n",
+                       boot->resamples, data.NumFrames(), boot->redrawn);
+  }
+  if (cv && !cv->quantity_difference.empty()) {
+    out += fmt::format("  half split: {} and {} frames calibrated separately\n", cv->frames_a,
+                       cv->frames_b);
+  }
+  out += fmt::format("  {:<20} {:>5} {:>13} {:>10} {:>10} {:>9} {:>10} {:>10} {:>9}\n", "quantity",
+                     "unit", "value", "cov sigma", "bootstrap", "boot/cov", "half diff",
+                     "predicted", "diff/pred");
+  std::vector<std::string> boot_larger, boot_smaller, split_large;
+  for (int c = 0; c < static_cast<int>(res.cameras.size()); ++c) {
+    const Quantities value = CameraQuantities(res.cameras[c]);
+    const Quantities sigma = QuantitySigmas(res, c);
+    for (int q = 0; q < kNumQuantities; ++q) {
+      if (c == 0 && IsPoseQuantity(q)) continue;  // the rig frame
+      const QuantityDisplay d = DisplayOf(q);
+      const std::string label = QuantityLabel(data, c, q);
+      std::string row = fmt::format("  {:<20} {:>5} {:>13.{}f} {:>10.{}f}", label, d.unit,
+                                    value[q] * d.scale, d.digits, sigma[q] * d.scale, d.digits);
+      if (boot) {
+        const double spread = boot->spread[c][q], ratio = spread / sigma[q];
+        row += fmt::format(" {:>10.{}f} {:>9.2f}", spread * d.scale, d.digits, ratio);
+        if (ratio > kDisagreementFactor)
+          boot_larger.push_back(fmt::format("{} ({:.1f}x)", label, ratio));
+        if (ratio < 1 / kDisagreementFactor)
+          boot_smaller.push_back(fmt::format("{} ({:.2f}x)", label, ratio));
+      } else {
+        row += fmt::format(" {:>10} {:>9}", "-", "-");
+      }
+      if (cv && c < static_cast<int>(cv->quantity_difference.size())) {
+        const double diff = cv->quantity_difference[c][q], pred = cv->quantity_predicted[c][q];
+        const double z = std::abs(diff) / pred;
+        row += fmt::format(" {:>10.{}f} {:>10.{}f} {:>9.2f}", diff * d.scale, d.digits,
+                           pred * d.scale, d.digits, z);
+        if (z > kHalfSplitSigmas) split_large.push_back(fmt::format("{} ({:.1f} sigma)", label, z));
+      }
+      out += row + "\n";
+    }
+  }
+  out +=
+      "  rotation: the angle of cam_from_rig; its sigma and spread are the RMS length of the "
+      "rotation-vector error (sqrt of the trace over the 3 axes), its half diff the angle between "
+      "the halves' rotations. Centre: the camera centre in the rig frame.\n";
+  if (boot && boot_larger.empty() && boot_smaller.empty()) {
+    out += fmt::format(
+        "  The covariance sigma and the bootstrap spread agree within a factor of {:.0f} for "
+        "every quantity.\n",
+        kDisagreementFactor);
+  }
+  if (!boot_larger.empty()) {
+    out += fmt::format(
+        "  DISAGREEMENT: the bootstrap spread exceeds the covariance sigma by more than {:.0f}x "
+        "for {}. Believe the bootstrap there: the covariance assumes independent Gaussian corner "
+        "noise and a model that describes lens and board exactly, while errors shared by the "
+        "points of a frame (a board that is not flat, detection bias that changes with the pose, "
+        "distortion the model cannot follow) break that assumption, and resampling whole frames "
+        "measures them.\n",
+        kDisagreementFactor, fmt::join(boot_larger, ", "));
+  }
+  if (!boot_smaller.empty()) {
+    out += fmt::format(
+        "  The bootstrap spread is below 1/{:.0f} of the covariance sigma for {}: keep the "
+        "covariance there (the larger; a bootstrap over few or similar frames underestimates).\n",
+        kDisagreementFactor, fmt::join(boot_smaller, ", "));
+  }
+  if (boot) {
+    out +=
+        "  rig.yaml's stddev holds, per parameter, the larger of the covariance sigma and the "
+        "bootstrap spread.\n";
+    if (data.NumFrames() < 20) {
+      out += fmt::format(
+          "  Only {} frames: a frame bootstrap this small is a rough check (its spread is "
+          "uncertain by about {:.0f} %); below {} frames per camera it is refused.\n",
+          data.NumFrames(), 100 / std::sqrt(static_cast<double>(data.NumFrames())),
+          kMinBootstrapFrames);
+    }
+  }
+  if (!split_large.empty()) {
+    out += fmt::format(
+        "  The two halves differ by more than {:.0f} predicted sigmas for {}: error the "
+        "covariance does not describe differs between the halves (one split is one draw: a "
+        "single exceedance is a hint, several confirm it; the bootstrap measures the size).\n",
+        kHalfSplitSigmas, fmt::join(split_large, ", "));
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<FrameFlag> InconsistentFrames(const CalibrationData& data, const CalibrationResult& res,
+                                          const HeldOutResiduals* heldout) {
+  const int nc = static_cast<int>(res.cameras.size());
+  auto rms = [&](int f, int c) {
+    return heldout && !heldout->norms[f].empty() ? heldout->FrameRms(f, c)
+                                                 : res.frames[f].rms_px[c];
+  };
+  std::vector<FrameFlag> flags;
+  for (int c = 0; c < nc; ++c) {
+    std::vector<double> all;
+    for (int f = 0; f < data.NumFrames(); ++f) {
+      if (data.Sees(f, c) && res.frames[f].note[c].empty() && std::isfinite(rms(f, c)))
+        all.push_back(rms(f, c));
+    }
+    const double median = Median(all);
+    for (int f = 0; f < data.NumFrames(); ++f) {
+      if (!data.Sees(f, c)) continue;
+      const DropReason why = res.frames[f].dropped[c];
+      if (why == DropReason::kInitialMisfit || why == DropReason::kOutliers) {
+        flags.push_back({f, c, "dropped by the calibration: " + res.frames[f].note[c]});
+      } else if (why != DropReason::kNone) {
+        continue;  // a partial or repeated view, not an inconsistent one
+      } else if (rms(f, c) > kInconsistentFrameFactor * median) {
+        flags.push_back(
+            {f, c,
+             fmt::format("{} RMS {:.3f} px, {:.1f} x the camera's median {:.3f} px: "
+                         "its points do not fit the calibration of the other frames "
+                         "(a misdetected or misordered grid, a moved camera, blur)",
+                         heldout ? "held-out" : "in-fit", rms(f, c), rms(f, c) / median, median)});
+      }
+    }
+  }
+  return flags;
+}
 
 std::string CalibrationReport(const CalibrationData& data, const CalibrationResult& res,
                               const ReportExtras& extras) {
@@ -106,6 +324,15 @@ std::string CalibrationReport(const CalibrationData& data, const CalibrationResu
       if (!f.note[c].empty()) notes += fmt::format("  [{}: {}]", res.cameras[c].name, f.note[c]);
     }
     line(row + notes);
+  }
+
+  if (extras.model_selection) out += ModelChoiceSection(*extras.model_selection);
+  out += OutlierSection(data, res);
+  out += FrameConsistencySection(
+      data, res, extras.model_selection ? &extras.model_selection->heldout : nullptr);
+  if (res.covariance_ok && (extras.bootstrap || extras.cross_validation)) {
+    out += UncertaintyCheckSection(data, res, extras.bootstrap ? &*extras.bootstrap : nullptr,
+                                   extras.cross_validation ? &*extras.cross_validation : nullptr);
   }
 
   if (extras.triplet) {

@@ -1,6 +1,7 @@
 #include "calib/uncertainty.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -37,6 +38,24 @@ std::vector<Eigen::Vector2d> Grid(const Camera& cam, int grid) {
     }
   }
   return pixels;
+}
+
+// The halves' quantities camera by camera, against their predicted difference.
+void CompareHalves(const CalibrationResult& a, const CalibrationResult& b, CrossValidation& cv) {
+  for (size_t c = 0; c < a.cameras.size(); ++c) {
+    Quantities d, p;
+    const Quantities qa = CameraQuantities(a.cameras[c]), qb = CameraQuantities(b.cameras[c]);
+    const Quantities sa = QuantitySigmas(a, c), sb = QuantitySigmas(b, c);
+    for (int q = 0; q < kNumQuantities; ++q) {
+      d[q] = qa[q] - qb[q];
+      p[q] = std::hypot(sa[q], sb[q]);
+    }
+    d[kRotation] =
+        RotationDifference(a.cameras[c].cam_from_rig.rotation, b.cameras[c].cam_from_rig.rotation)
+            .norm();
+    cv.quantity_difference.push_back(d);
+    cv.quantity_predicted.push_back(p);
+  }
 }
 
 }  // namespace
@@ -108,6 +127,57 @@ double TransferSigmaPx(const CalibrationResult& res, int from, int to, const Eig
   return std::sqrt(trace);
 }
 
+std::string QuantityName(int q) {
+  static const char* const kNames[kNumQuantities] = {
+      "fx", "fy", "cx", "cy", "rotation", "centre x", "centre y", "centre z"};
+  THIRDEYE_CHECK(q >= 0 && q < kNumQuantities);
+  return kNames[q];
+}
+
+QuantityUnit DisplayUnit(int q) {
+  if (q == kRotation) return {180 / M_PI, "deg"};
+  if (IsPoseQuantity(q)) return {1e3, "mm"};
+  return {1, "px"};
+}
+
+Quantities CameraQuantities(const CameraResult& c) {
+  const Eigen::Vector3d centre = c.cam_from_rig.CenterInA();
+  return {c.camera.fx,
+          c.camera.fy,
+          c.camera.cx,
+          c.camera.cy,
+          Eigen::AngleAxisd(c.cam_from_rig.rotation).angle(),
+          centre.x(),
+          centre.y(),
+          centre.z()};
+}
+
+Eigen::Vector3d RotationDifference(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const Eigen::AngleAxisd aa(a * b.transpose());
+  return aa.angle() * aa.axis();
+}
+
+Quantities QuantitySigmas(const CalibrationResult& res, int c) {
+  const int nd = NumDistortionParams(res.model);
+  const Eigen::MatrixXd cov = res.CovarianceBlock(c, c);
+  Quantities out{};
+  for (int i = 0; i < 4; ++i) out[i] = std::sqrt(std::max(cov(i, i), 0.0));
+  const Eigen::MatrixXd pose = cov.block(4 + nd, 4 + nd, 6, 6);  // rotation vector, translation
+  out[kRotation] = std::sqrt(std::max(pose.topLeftCorner<3, 3>().trace(), 0.0));
+  // cam_from_rig = (exp(w) R, t + dt): C = -R^T exp(-w) (t + dt), so
+  // dC = -R^T [t]x w - R^T dt to first order.
+  const Rigid3d& p = res.cameras[c].cam_from_rig;
+  const Eigen::Vector3d& t = p.translation;
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  Eigen::Matrix<double, 3, 6> j;
+  j.leftCols<3>() = -p.rotation.transpose() * tx;
+  j.rightCols<3>() = -p.rotation.transpose();
+  const Eigen::Matrix3d centre = j.lazyProduct(pose).lazyProduct(j.transpose());
+  for (int i = 0; i < 3; ++i) out[kCentreX + i] = std::sqrt(std::max(centre(i, i), 0.0));
+  return out;
+}
+
 TransferUncertainty EstimateTransferUncertainty(const CalibrationResult& res, int from, int to,
                                                 double depth_m, int grid) {
   if (!(depth_m > 0)) throw InputError("the transfer depth must be positive");
@@ -165,6 +235,7 @@ CrossValidation CrossValidateHalves(const CalibrationData& data, const Calibrati
     cv.max_difference_px = std::max(cv.max_difference_px, diff);
     ++cv.grid_points;
   }
+  CompareHalves(a, b, cv);
   if (cv.grid_points > 0) {
     cv.mean_difference_px = sum_diff / cv.grid_points;
     cv.mean_predicted_px = sum_pred / cv.grid_points;

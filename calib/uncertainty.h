@@ -5,7 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "calib/calibrate.h"
@@ -34,6 +36,36 @@ struct TransferUncertainty {
 TransferUncertainty EstimateTransferUncertainty(const CalibrationResult& res, int from, int to,
                                                 double depth_m, int grid = 9);
 
+// The quantities whose stated uncertainty is checked against empirical
+// spreads (bootstrap, half split), per camera: the intrinsics, and the pose
+// relative to the rig frame as the rotation (the angle of a small rotation on
+// the left of cam_from_rig) and the camera centre in the rig frame.
+enum Quantity { kFx, kFy, kCx, kCy, kRotation, kCentreX, kCentreY, kCentreZ, kNumQuantities };
+using Quantities = std::array<double, kNumQuantities>;
+// "fx", ..., "rotation", "centre x", ...
+std::string QuantityName(int q);
+// True for the pose quantities (meaningless for the rig frame's camera).
+inline bool IsPoseQuantity(int q) { return q >= kRotation; }
+// How a quantity is shown: px for the intrinsics, deg for the rotation, mm
+// for the centre (value in display unit = scale x value in SI).
+struct QuantityUnit {
+  double scale;
+  const char* unit;
+};
+QuantityUnit DisplayUnit(int q);
+
+// Camera c's quantities in pixels, radians and metres; rotation is the angle
+// of cam_from_rig itself.
+Quantities CameraQuantities(const CameraResult& c);
+// The rotation vector (radians) of a * b^-1: the small left rotation that
+// takes b to a (the layout of the covariance's rotation block).
+Eigen::Vector3d RotationDifference(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+// One-sigma covariance uncertainty of camera c's quantities. The rotation's
+// is sqrt(trace) of its 3x3 block (E|w|^2 for the rotation vector w of the
+// error), the centre's comes from the rotation and translation blocks
+// (C = -R^T t). Needs res.covariance_ok.
+Quantities QuantitySigmas(const CalibrationResult& res, int c);
+
 struct CrossValidation {
   double depth_m = 0;
   int frames_a = 0, frames_b = 0;
@@ -52,6 +84,10 @@ struct CrossValidation {
   // expectation, and not dominated by the few grid points near the image
   // border whose predicted sigma is large. Pool it over splits.
   double normalized_rms = 0;
+  // Per camera, the two halves' quantities: a - b (rotation: the angle
+  // between them), and the sigma of that difference predicted by their
+  // covariances, sqrt(sigma_a^2 + sigma_b^2).
+  std::vector<Quantities> quantity_difference, quantity_predicted;
 };
 
 // Calibrates the even and the odd frames separately and compares where they
