@@ -1,11 +1,14 @@
 // thirdeye calibrate --board 9x6 --square 0.025 --camera left='DIR/left*.jpg'
 //     --camera right='DIR/right*.jpg' [--camera third=...] --out rig.yaml
 // (or --points NAME=FILE with --image-size NAME=WxH for pre-detected points;
-// --pattern acircles for OpenCV's asymmetric circle grid, --square its spacing).
+// --pattern acircles for OpenCV's asymmetric circle grid, --square its spacing;
+// --model auto to choose the distortion model by held-out reprojection error;
+// --bootstrap N to check the stated uncertainty against a bootstrap).
 // Writes rig.yaml, a readable report and a residual plot beside it.
 #include "calib/calibrate.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <regex>
@@ -13,11 +16,13 @@
 #include <string>
 #include <vector>
 
-#include "commands/commands.h"
+#include "calib/bootstrap.h"
+#include "calib/model_selection.h"
 #include "calib/rectify.h"
 #include "calib/report.h"
 #include "calib/sources.h"
 #include "calib/uncertainty.h"
+#include "commands/commands.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "io/image_io.h"
@@ -41,6 +46,50 @@ std::string StripExtension(const std::string& path) {
   return path.substr(0, dot);
 }
 
+// --model: one model, or "auto" (each scored by held-out reprojection error;
+// the comparison goes into the report).
+calib::CalibrationResult Solve(const calib::CalibrationData& data, const std::string& model,
+                               calib::CalibrationOptions& options, calib::ReportExtras& extras) {
+  if (model != "auto") {
+    options.model = ParseDistortionModel(model);
+    return calib::CalibrateRig(data, options);
+  }
+  spdlog::info("calibrate: --model auto: cross-validating none, opencv5 and rational8");
+  extras.model_selection = calib::SelectModel(data, options);
+  const calib::ModelSelection& sel = *extras.model_selection;
+  for (const calib::ModelScore& s : sel.scores) {
+    if (s.failure.empty()) {
+      spdlog::info("calibrate: {}: held-out RMS {:.4f} px over {} points",
+                   DistortionModelName(s.model), s.heldout_rms_px, s.heldout_points);
+    } else {
+      spdlog::info("calibrate: {}: not scored ({})", DistortionModelName(s.model), s.failure);
+    }
+  }
+  options.model = sel.fit.model;
+  spdlog::info("calibrate: --model auto chose {}", DistortionModelName(options.model));
+  return sel.fit;
+}
+
+// The bootstrap across frames; rig.yaml's stddev becomes, per parameter, the
+// larger of the covariance sigma and the bootstrap spread (either alone can be
+// too small: the covariance when its noise model fails, the bootstrap with
+// few frames).
+void AddBootstrap(const calib::CalibrationData& data, const calib::CalibrationOptions& options,
+                  const calib::CalibrationResult& result, int resamples, uint64_t seed, Rig& rig,
+                  calib::ReportExtras& extras) {
+  calib::BootstrapOptions bopt;
+  bopt.resamples = resamples;
+  bopt.seed = seed;
+  spdlog::info("calibrate: bootstrap: {} draws of {} frames", resamples, data.NumFrames());
+  extras.bootstrap = calib::BootstrapFrames(data, options, result, bopt);
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    std::vector<double>& sd = rig.cameras[c].stddev;
+    const std::vector<double>& spread = extras.bootstrap->parameter_spread[c];
+    if (sd.size() != spread.size()) continue;  // no covariance
+    for (size_t i = 0; i < sd.size(); ++i) sd[i] = std::max(sd[i], spread[i]);
+  }
+}
+
 }  // namespace
 
 void AddCalibrateCommand(CLI::App& app) {
@@ -50,6 +99,8 @@ void AddCalibrateCommand(CLI::App& app) {
     std::vector<std::string> cameras, points, sizes, fix;
     std::string triplet;
     bool no_cross_validation = false;
+    int bootstrap = 0;
+    uint64_t bootstrap_seed = 1;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -71,7 +122,10 @@ void AddCalibrateCommand(CLI::App& app) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--image-size", o->sizes, "NAME=WxH for a camera given by --points (repeatable)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cmd->add_option("--model", o->model, "distortion model: opencv5, rational8 or none")
+  cmd->add_option("--model", o->model,
+                  "distortion model: opencv5, rational8, none, or auto (the simplest whose "
+                  "reprojection error on held-out frames is within 1 % of the best; 4 folds, "
+                  "compared in the report)")
       ->capture_default_str();
   cmd->add_option("--fix", o->fix,
                   "parameters to hold fixed: intrinsics, principal-point, distortion, tangential, "
@@ -86,6 +140,14 @@ void AddCalibrateCommand(CLI::App& app) {
                   "distance)");
   cmd->add_flag("--no-cross-validation", o->no_cross_validation,
                 "skip the two half calibrations (even/odd frames)");
+  cmd->add_option("--bootstrap", o->bootstrap,
+                  "draw the frames N times with replacement and solve each draw (0: off; 16-32 "
+                  "is typical, needs >= 8 frames per camera); the report compares the spread "
+                  "with the covariance sigma and rig.yaml's stddev takes the larger")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--bootstrap-seed", o->bootstrap_seed, "seed of the bootstrap's draws")
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "rig.yaml to write")->required();
   cmd->add_option("--report", o->report, "text report (default: OUT without .yaml + .report.txt)");
   cmd->add_option("--plot", o->plot,
@@ -130,7 +192,6 @@ void AddCalibrateCommand(CLI::App& app) {
       throw InputError("a rig needs at least two cameras (--camera/--points)");
 
     CalibrationOptions options;
-    options.model = ParseDistortionModel(o->model);
     for (const std::string& f : o->fix) {
       if (f == "intrinsics")
         options.fix_intrinsics = true;
@@ -151,11 +212,13 @@ void AddCalibrateCommand(CLI::App& app) {
     spdlog::info("calibrate: loading {} cameras", sources.size());
     const LoadedObservations loaded = LoadObservations(sources, board, {});
     spdlog::info("calibrate: {} frames; solving", loaded.data.NumFrames());
-    const CalibrationResult result = CalibrateRig(loaded.data, options);
-    Rig rig = result.ToRig();
-
     ReportExtras extras;
     extras.detections = loaded.detections;
+    const CalibrationResult result = Solve(loaded.data, o->model, options, extras);
+    Rig rig = result.ToRig();
+    if (o->bootstrap > 0) {
+      AddBootstrap(loaded.data, options, result, o->bootstrap, o->bootstrap_seed, rig, extras);
+    }
     std::vector<std::string> names;
     if (!o->triplet.empty()) {
       std::stringstream ss(o->triplet);
@@ -172,25 +235,30 @@ void AddCalibrateCommand(CLI::App& app) {
                      names[0], names[1], names[2]);
       }
     }
+    // The transfer checked by the uncertainty and the cross-validation: left
+    // to third, or first to second camera of a pair.
+    extras.third_from = rig.cameras[0].name;
+    extras.third_to = rig.cameras[1].name;
     if (!names.empty()) {
       AddTriplet(rig, names[0], names[1], names[2], o->alpha);
       extras.triplet = rig.triplet;
       extras.third_from = names[0];
       extras.third_to = names[2];
-      const int from = result.CameraIndex(names[0]), to = result.CameraIndex(names[2]);
-      const double depth = o->depth > 0 ? o->depth : result.working_distance_m;
-      if (result.covariance_ok) {
-        extras.third_uncertainty = EstimateTransferUncertainty(result, from, to, depth);
-      }
-      if (!o->no_cross_validation) {
-        try {
-          extras.cross_validation = CrossValidate(loaded.data, options, from, to, depth);
-        } catch (const InputError& e) {
-          spdlog::warn("calibrate: cross-validation skipped: {}", e.what());
-        }
-      }
     } else {
       spdlog::info("calibrate: two cameras, no triplet section written (give a third camera)");
+    }
+    const int from = result.CameraIndex(extras.third_from);
+    const int to = result.CameraIndex(extras.third_to);
+    const double depth = o->depth > 0 ? o->depth : result.working_distance_m;
+    if (result.covariance_ok && !names.empty()) {
+      extras.third_uncertainty = EstimateTransferUncertainty(result, from, to, depth);
+    }
+    if (!o->no_cross_validation) {
+      try {
+        extras.cross_validation = CrossValidate(loaded.data, options, from, to, depth);
+      } catch (const InputError& e) {
+        spdlog::warn("calibrate: cross-validation skipped: {}", e.what());
+      }
     }
 
     WriteRig(o->out, rig);
