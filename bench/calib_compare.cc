@@ -1,6 +1,7 @@
 // calib_compare: thirdeye's rig calibration side by side with OpenCV on the
 // real captures in ../shared/data/calib, written as JSON.
-//   calib_compare [--data DIR] [--out FILE.json] [--rendered DIR [--no-real] [--no-saddle]]
+//   calib_compare [--data DIR] [--out FILE.json] [--bootstrap N]
+//                 [--rendered DIR [--no-real] [--no-saddle]]
 // opencv-stereo: the same corners and model (opencv5) through OpenCV's
 // calibrateCamera + stereoCalibrate and through thirdeye without outlier
 // rejection (the like-for-like comparison), and thirdeye's default (with
@@ -10,7 +11,11 @@
 // rig, beside OpenCV's calibrateCamera + stereoCalibrate on the same corners,
 // the detector's own error (overall and by radius) and a control with exact
 // corners plus noise; --no-saddle measures the detectors' corners without the
-// saddle-point refinement that `thirdeye calibrate` applies.
+// saddle-point refinement that `thirdeye calibrate` applies. --bootstrap N
+// adds, for each set, the covariance sigma of every camera's intrinsics and
+// pose beside their spread over N bootstrap draws of the frames and the
+// even/odd half split, and on rendered captures the fraction of errors
+// against the truth within 1 and 2 sigma.
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -28,6 +33,7 @@
 #include <random>
 #include <string>
 
+#include "calib/bootstrap.h"
 #include "calib/calibrate.h"
 #include "calib/compare.h"
 #include "calib/multiview_reference.h"
@@ -96,7 +102,81 @@ json CrossValidationJson(const CrossValidation& cv, double seconds) {
           {"seconds", seconds}};
 }
 
-json OpenCVStereo(const std::string& dir) {
+// The stated uncertainty beside the empirical spreads: per camera and
+// quantity (px, deg, mm) the covariance sigma, the spread over `resamples`
+// bootstrap draws of the frames and the even/odd half split's difference
+// with its predicted sigma. `boot`, when given, receives the bootstrap.
+json UncertaintyCheck(const CalibrationData& data, const CalibrationOptions& options,
+                      const CalibrationResult& res, int resamples, Bootstrap* boot = nullptr) {
+  BootstrapOptions bopt;
+  bopt.resamples = resamples;
+  auto t0 = std::chrono::steady_clock::now();
+  const Bootstrap b = BootstrapFrames(data, options, res, bopt);
+  json out;
+  out["bootstrap"] = {{"resamples", b.resamples}, {"redrawn", b.redrawn}, {"seconds", Seconds(t0)}};
+  const CrossValidation cv = CrossValidate(data, options, 0, 1);
+  for (int c = 0; c < static_cast<int>(res.cameras.size()); ++c) {
+    const Quantities value = CameraQuantities(res.cameras[c]), sigma = QuantitySigmas(res, c);
+    for (int q = 0; q < kNumQuantities; ++q) {
+      if (c == 0 && IsPoseQuantity(q)) continue;
+      const QuantityUnit u = DisplayUnit(q);
+      out["quantities"].push_back(
+          {{"camera", res.cameras[c].name},
+           {"quantity", QuantityName(q)},
+           {"unit", u.unit},
+           {"value", u.scale * value[q]},
+           {"covariance_sigma", u.scale * sigma[q]},
+           {"bootstrap_spread", u.scale * b.spread[c][q]},
+           {"bootstrap_over_covariance", b.spread[c][q] / sigma[q]},
+           {"half_difference", u.scale * cv.quantity_difference[c][q]},
+           {"half_predicted_sigma", u.scale * cv.quantity_predicted[c][q]},
+           {"half_difference_in_sigmas",
+            std::abs(cv.quantity_difference[c][q]) / cv.quantity_predicted[c][q]}});
+    }
+  }
+  if (boot) *boot = b;
+  return out;
+}
+
+// Errors against the truth in stated sigmas, over the scalar parameters (fx fy
+// cx cy of every camera; rotation-vector and centre components of the
+// others): how many fall within 1 and 2 sigma of the covariance and of the
+// bootstrap (68 % and 95 % expected), with every z for pooling over seeds.
+json Coverage(const CalibrationResult& res, const Bootstrap& boot, const Rig& truth) {
+  const int nd = NumDistortionParams(res.model);
+  std::vector<double> z_cov, z_boot;
+  auto add = [&](double error, double cov_sigma, double boot_sigma) {
+    z_cov.push_back(std::abs(error) / cov_sigma);
+    z_boot.push_back(std::abs(error) / boot_sigma);
+  };
+  for (size_t c = 0; c < truth.cameras.size(); ++c) {
+    const CameraResult& e = res.cameras[c];
+    const RigCamera& t = truth.cameras[c];
+    const double errors[4] = {e.camera.fx - t.camera.fx, e.camera.fy - t.camera.fy,
+                              e.camera.cx - t.camera.cx, e.camera.cy - t.camera.cy};
+    for (int i = 0; i < 4; ++i) add(errors[i], e.stddev[i], boot.parameter_spread[c][i]);
+    if (c == 0) continue;
+    const Eigen::Vector3d w = RotationDifference(e.cam_from_rig.rotation, t.cam_from_rig.rotation);
+    const Eigen::Vector3d dc = e.cam_from_rig.CenterInA() - t.cam_from_rig.CenterInA();
+    const Quantities sigma = QuantitySigmas(res, c);
+    for (int a = 0; a < 3; ++a) {
+      add(w[a], e.stddev[4 + nd + a], boot.parameter_spread[c][4 + nd + a]);
+      add(dc[a], sigma[kCentreX + a], boot.spread[c][kCentreX + a]);
+    }
+  }
+  auto within = [](const std::vector<double>& z, double k) {
+    return std::count_if(z.begin(), z.end(), [k](double v) { return v <= k; });
+  };
+  return {{"parameters", z_cov.size()},
+          {"covariance_within_1_sigma", within(z_cov, 1)},
+          {"covariance_within_2_sigma", within(z_cov, 2)},
+          {"bootstrap_within_1_sigma", within(z_boot, 1)},
+          {"bootstrap_within_2_sigma", within(z_boot, 2)},
+          {"z_covariance", z_cov},
+          {"z_bootstrap", z_boot}};
+}
+
+json OpenCVStereo(const std::string& dir, int resamples) {
   const LoadedObservations loaded = LoadObservations(
       {{"left", dir + "/left*.jpg", "", "", {}}, {"right", dir + "/right*.jpg", "", "", {}}},
       BoardSpec{}, {});
@@ -155,6 +235,7 @@ json OpenCVStereo(const std::string& dir) {
                              {"seconds", seconds},
                              {"rectified_mean_abs_dy_px", mean_dy},
                              {"rectified_corners", n}};
+  if (resamples > 0) out["uncertainty_check"] = UncertaintyCheck(data, {}, res, resamples);
   return out;
 }
 
@@ -196,7 +277,7 @@ json RandomSplits(const CalibrationData& data, const CalibrationOptions& options
   return out;
 }
 
-json Multiview(const std::string& dir) {
+json Multiview(const std::string& dir, int resamples) {
   const BoardSpec board = MultiviewBoard();
   const std::vector<CameraSource> sources = MultiviewSources(dir);
   const LoadedObservations loaded = LoadObservations(sources, board, {});
@@ -223,6 +304,9 @@ json Multiview(const std::string& dir) {
   t0 = std::chrono::steady_clock::now();
   const CrossValidation cv = CrossValidate(loaded.data, options, 1, 2);
   out["cross_validation_cam_1_to_cam_3"] = CrossValidationJson(cv, Seconds(t0));
+  if (resamples > 0) {
+    out["uncertainty_check"] = UncertaintyCheck(loaded.data, options, res, resamples);
+  }
   return out;
 }
 
@@ -310,7 +394,7 @@ Rig OpenCVRig(const CalibrationData& data, json& stats) {
 }
 
 // Captures written by `thirdeye render configs/render/calibration.yaml --out DIR`.
-json Rendered(const std::string& dir, const DetectionOptions& detection) {
+json Rendered(const std::string& dir, const DetectionOptions& detection, int resamples) {
   const Rig truth = ReadRig(dir + "/rig_true.yaml");
   const YAML::Node board_yaml = YAML::LoadFile(dir + "/board.yaml");
   BoardSpec board;
@@ -442,6 +526,11 @@ json Rendered(const std::string& dir, const DetectionOptions& detection) {
     te["left_to_third_uncertainty"] = {
         {"depth_m", u.depth_m}, {"mean_px", u.mean_px}, {"max_px", u.max_px}};
   }
+  if (resamples > 0) {
+    Bootstrap boot;
+    te["uncertainty_check"] = UncertaintyCheck(data, {}, res, resamples, &boot);
+    te["coverage_against_truth"] = Coverage(res, boot, truth);
+  }
   out["thirdeye"] = te;
   json ocv;
   t0 = std::chrono::steady_clock::now();
@@ -474,6 +563,11 @@ int main(int argc, char** argv) {
   app.add_option("--rendered", rendered,
                  "also calibrate the captures of `thirdeye render configs/render/calibration.yaml "
                  "--out DIR` and compare with DIR/rig_true.yaml and OpenCV");
+  int resamples = 0;
+  app.add_option("--bootstrap", resamples,
+                 "also draw the frames N times with replacement and compare the spread (and the "
+                 "even/odd half split) with the covariance; rendered: coverage against the truth")
+      ->capture_default_str();
   bool skip_real = false, no_saddle = false;
   app.add_flag("--no-saddle", no_saddle,
                "rendered captures: the detectors' corners without the saddle-point refinement");
@@ -482,13 +576,14 @@ int main(int argc, char** argv) {
   try {
     json result;
     if (!skip_real) {
-      result["opencv_stereo"] = OpenCVStereo(data + "/calib/opencv-stereo");
-      result["multiview_3cams"] = Multiview(data + "/calib/opencv-multiview-3cams-one-line");
+      result["opencv_stereo"] = OpenCVStereo(data + "/calib/opencv-stereo", resamples);
+      result["multiview_3cams"] =
+          Multiview(data + "/calib/opencv-multiview-3cams-one-line", resamples);
     }
     if (!rendered.empty()) {
       DetectionOptions detection;
       detection.saddle_refinement = !no_saddle;
-      result["rendered"] = Rendered(rendered, detection);
+      result["rendered"] = Rendered(rendered, detection, resamples);
       result["rendered"]["saddle_refinement"] = !no_saddle;
     }
     const std::string text = result.dump(2) + "\n";
