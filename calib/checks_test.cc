@@ -103,15 +103,19 @@ TEST(Bootstrap, TooFewFramesNamesTheCameraAndItsFrames) {
   }
 }
 
-TEST(ModelSelection, StrongDistortionPicksADistortedModel) {
-  SyntheticRig rig(16, 1, /*tangential=*/false);
-  rig.ScaleDistortion(2);  // k1 -0.24 to -0.16: about 9 % radial displacement in the corners
-  const ModelSelection sel = SelectModel(rig.Observe(0.2, 3), {});
+void PrintScores(const ModelSelection& sel) {
   for (const ModelScore& s : sel.scores) {
     std::printf("%s: fit %.4f px, held-out %.4f px over %d points %s\n",
                 DistortionModelName(s.model).c_str(), s.fit_rms_px, s.heldout_rms_px,
                 s.heldout_points, s.failure.c_str());
   }
+}
+
+TEST(ModelSelection, StrongDistortionPicksADistortedModel) {
+  SyntheticRig rig(16, 1, /*tangential=*/false);
+  rig.ScaleDistortion(2);  // k1 -0.24 to -0.16: about 9 % radial displacement in the corners
+  const ModelSelection sel = SelectModel(rig.Observe(0.2, 3), {});
+  PrintScores(sel);
   ASSERT_GE(sel.chosen, 0);
   EXPECT_NE(sel.scores[sel.chosen].model, DistortionModel::kNone);
   EXPECT_EQ(sel.fit.model, sel.scores[sel.chosen].model);
@@ -128,11 +132,7 @@ TEST(ModelSelection, UndistortedLensesKeepThePinholeModel) {
   SyntheticRig rig(16, 1, /*tangential=*/false);
   rig.ScaleDistortion(0);
   const ModelSelection sel = SelectModel(rig.Observe(0.2, 3), {});
-  for (const ModelScore& s : sel.scores) {
-    std::printf("%s: fit %.4f px, held-out %.4f px over %d points %s\n",
-                DistortionModelName(s.model).c_str(), s.fit_rms_px, s.heldout_rms_px,
-                s.heldout_points, s.failure.c_str());
-  }
+  PrintScores(sel);
   ASSERT_GE(sel.chosen, 0);
   EXPECT_EQ(sel.scores[sel.chosen].model, DistortionModel::kNone);
   // The flexible models only fit the noise: they fit the frames they saw

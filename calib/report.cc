@@ -114,13 +114,15 @@ std::string UncertaintyCheckSection(const CalibrationData& data, const Calibrati
     out += fmt::format("  bootstrap: {} draws of the {} frames with replacement ({} redrawn)\n",
                        boot->resamples, data.NumFrames(), boot->redrawn);
   }
-  if (cv && !cv->quantity_difference.empty()) {
+  const bool split = cv && !cv->quantity_difference.empty();
+  if (split) {
     out += fmt::format("  half split: {} and {} frames calibrated separately\n", cv->frames_a,
                        cv->frames_b);
   }
-  out += fmt::format("  {:<20} {:>5} {:>13} {:>10} {:>10} {:>9} {:>10} {:>10} {:>9}\n", "quantity",
-                     "unit", "value", "cov sigma", "bootstrap", "boot/cov", "half diff",
-                     "predicted", "diff/pred");
+  out += fmt::format("  {:<20} {:>5} {:>13} {:>10} {:>10} {:>9}", "quantity", "unit", "value",
+                     "cov sigma", "bootstrap", "boot/cov");
+  out +=
+      split ? fmt::format(" {:>10} {:>10} {:>9}\n", "half diff", "predicted", "diff/pred") : "\n";
   std::vector<std::string> boot_larger, boot_smaller, split_large;
   for (int c = 0; c < static_cast<int>(res.cameras.size()); ++c) {
     const Quantities value = CameraQuantities(res.cameras[c]);
@@ -141,7 +143,7 @@ std::string UncertaintyCheckSection(const CalibrationData& data, const Calibrati
       } else {
         row += fmt::format(" {:>10} {:>9}", "-", "-");
       }
-      if (cv && c < static_cast<int>(cv->quantity_difference.size())) {
+      if (split) {
         const double diff = cv->quantity_difference[c][q], pred = cv->quantity_predicted[c][q];
         const double z = std::abs(diff) / pred;
         row += fmt::format(" {:>10.{}f} {:>10.{}f} {:>9.2f}", diff * d.scale, d.digits,
