@@ -32,17 +32,6 @@ double Median(std::vector<double> v) {
 
 bool Valid(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
-Rigid3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat r;
-  cv::Rodrigues(rvec, r);
-  Rigid3d pose;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) pose.rotation(i, j) = r.at<double>(i, j);
-    pose.translation[i] = tvec.at<double>(i);
-  }
-  return pose;
-}
-
 // Closest rotation to a matrix (in the Frobenius sense).
 Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& m) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -458,6 +447,17 @@ Eigen::Matrix<double, 3, 4> QuaternionToRotationJacobian(const std::array<double
 }
 
 }  // namespace
+
+Rigid3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat r;
+  cv::Rodrigues(rvec, r);
+  Rigid3d pose;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.rotation(i, j) = r.at<double>(i, j);
+    pose.translation[i] = tvec.at<double>(i);
+  }
+  return pose;
+}
 
 std::string CalibrationOptions::Check() const {
   if (model != DistortionModel::kNone && model != DistortionModel::kOpenCV5 &&

@@ -124,6 +124,9 @@ struct CalibrationResult {
 // it comes from the data.
 CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOptions& options);
 
+// The pose of an OpenCV rotation vector and translation (solvePnP, calibrateCamera).
+Rigid3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec);
+
 // Zhang's closed form for the focal length alone (principal point at the
 // image centre, square pixels, no distortion), robust over frames: the
 // median of the per-frame estimates. 0 when no frame constrains it.

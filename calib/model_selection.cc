@@ -71,14 +71,7 @@ bool InitialBoardPose(const CalibrationResult& rig, const CalibrationData& data,
   const Camera& cam = rig.cameras[best].camera;
   cv::Mat rvec, tvec;
   if (!cv::solvePnP(obj, img, cam.K(), cam.DistortionVector(), rvec, tvec)) return false;
-  cv::Mat r;
-  cv::Rodrigues(rvec, r);
-  Rigid3d cam_from_board;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) cam_from_board.rotation(i, j) = r.at<double>(i, j);
-    cam_from_board.translation[i] = tvec.at<double>(i);
-  }
-  rig_from_board = rig.cameras[best].cam_from_rig.Inverse() * cam_from_board;
+  rig_from_board = rig.cameras[best].cam_from_rig.Inverse() * FromRvecTvec(rvec, tvec);
   return true;
 }
 

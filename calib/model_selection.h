@@ -45,9 +45,10 @@ struct ModelScore {
 struct ModelSelection {
   int folds = 0;
   // A more flexible model is chosen only when it lowers the held-out RMS by
-  // more than this fraction: the extra parameters' own cost on held-out
-  // frames is far smaller (about parameters / observations, below 0.5 % on
-  // these captures), so a gain above it is the lens, not chance.
+  // more than this fraction: what the extra parameters cost on held-out
+  // frames when there is nothing to model is smaller (0.4 % for opencv5 and
+  // 0.7 % for rational8 on undistorted synthetic captures), so a gain above
+  // it is the lens, not chance.
   double tolerance = 0.01;
   std::vector<ModelScore> scores;  // none, opencv5, rational8
   int chosen = -1;                 // index into scores
