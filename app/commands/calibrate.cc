@@ -139,7 +139,8 @@ void AddCalibrateCommand(CLI::App& app) {
                   "depth (m) for the third camera's projection uncertainty (default: median board "
                   "distance)");
   cmd->add_flag("--no-cross-validation", o->no_cross_validation,
-                "skip the two half calibrations (even/odd frames)");
+                "skip the two half calibrations (even/odd frames) behind the cross-validation and "
+                "the half-split columns of the uncertainty check");
   cmd->add_option("--bootstrap", o->bootstrap,
                   "draw the frames N times with replacement and solve each draw (0: off; 16-32 "
                   "is typical, needs >= 8 frames per camera); the report compares the spread "
