@@ -35,7 +35,25 @@ struct FixedCamera {
     q = {e.w(), e.x(), e.y(), e.z()};
     for (int i = 0; i < 3; ++i) t[i] = c.cam_from_rig.translation[i];
   }
+
+  void HoldFixedIn(ceres::Problem& problem) {
+    for (double* block : {intrinsics.data(), distortion.data(), q.data(), t.data()}) {
+      if (problem.HasParameterBlock(block)) problem.SetParameterBlockConstant(block);
+    }
+  }
 };
+
+// A small problem (one board pose), solved quietly on one thread.
+bool SolvePose(ceres::Problem& problem) {
+  ceres::Solver::Options sopt;
+  sopt.linear_solver_type = ceres::DENSE_QR;
+  sopt.max_num_iterations = 100;
+  sopt.num_threads = 1;
+  sopt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(sopt, &problem, &summary);
+  return summary.IsSolutionUsable();
+}
 
 ceres::CostFunction* Cost(DistortionModel model, const cv::Point2f& observed,
                           const cv::Point3f& board) {
@@ -118,20 +136,9 @@ std::vector<std::vector<double>> HeldOutFrameResiduals(const CalibrationResult& 
       terms.push_back({c, static_cast<int>(k), cost});
     }
   }
-  for (FixedCamera& fc : cams) {
-    for (double* block : {fc.intrinsics.data(), fc.distortion.data(), fc.q.data(), fc.t.data()}) {
-      if (problem.HasParameterBlock(block)) problem.SetParameterBlockConstant(block);
-    }
-  }
+  for (FixedCamera& fc : cams) fc.HoldFixedIn(problem);
   problem.SetManifold(q.data(), new ceres::QuaternionManifold);
-  ceres::Solver::Options sopt;
-  sopt.linear_solver_type = ceres::DENSE_QR;
-  sopt.max_num_iterations = 100;
-  sopt.num_threads = 1;
-  sopt.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(sopt, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return norms;
+  if (!SolvePose(problem)) return norms;
   for (const Term& term : terms) {
     const FixedCamera& fc = cams[term.camera];
     const double* params[] = {
@@ -189,6 +196,57 @@ double OutlierLimit(const std::vector<double>& norms, const CalibrationOptions& 
   return std::max(opt.outlier_sigma * v[v.size() / 2] / 1.1774, opt.min_outlier_px);
 }
 
+// The points counted in every score: finite in every scored candidate and
+// within at least one candidate's outlier limit; returns how many are left
+// out as unexplained.
+int CountedPoints(const std::vector<std::vector<double>>& flat, const CalibrationOptions& options,
+                  std::vector<bool>& counted) {
+  size_t n = 0;
+  for (const auto& f : flat) n = std::max(n, f.size());
+  counted.assign(n, false);
+  std::vector<double> limits;
+  for (const auto& f : flat) limits.push_back(OutlierLimit(f, options));
+  int unexplained = 0;
+  for (size_t i = 0; i < n; ++i) {
+    bool finite = true, explained = false;
+    for (size_t m = 0; m < flat.size(); ++m) {
+      if (flat[m].empty()) continue;
+      finite = finite && std::isfinite(flat[m][i]);
+      explained = explained || flat[m][i] <= limits[m];
+    }
+    counted[i] = finite && explained;
+    if (finite && !explained) ++unexplained;
+  }
+  return unexplained;
+}
+
+// RMS of one candidate's counted residual norms into its score.
+void Score(const std::vector<double>& norms, const std::vector<bool>& counted, ModelScore& s) {
+  double sum = 0;
+  int count = 0;
+  for (size_t i = 0; i < norms.size(); ++i) {
+    if (!counted[i]) continue;
+    sum += norms[i] * norms[i];
+    ++count;
+  }
+  s.heldout_points = count;
+  s.heldout_rms_px = count ? std::sqrt(sum / count) : kNaN;
+}
+
+// The simplest scored candidate within the tolerance of the best; -1 if none.
+int Simplest(const std::vector<ModelScore>& scores, double tolerance) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const ModelScore& s : scores) {
+    if (s.failure.empty() && s.heldout_points > 0) best = std::min(best, s.heldout_rms_px);
+  }
+  for (size_t m = 0; m < scores.size(); ++m) {
+    const ModelScore& s = scores[m];
+    if (s.failure.empty() && s.heldout_points > 0 && s.heldout_rms_px <= best * (1 + tolerance))
+      return static_cast<int>(m);
+  }
+  return -1;
+}
+
 }  // namespace
 
 ModelSelection SelectModel(const CalibrationData& data, const CalibrationOptions& options,
@@ -197,7 +255,7 @@ ModelSelection SelectModel(const CalibrationData& data, const CalibrationOptions
   sel.folds = folds;
   std::vector<CalibrationResult> fits;
   std::vector<HeldOutResiduals> heldout;
-  std::vector<std::vector<double>> flat;
+  std::vector<std::vector<double>> flat;  // held-out norms, empty for a failed candidate
   for (DistortionModel model :
        {DistortionModel::kNone, DistortionModel::kOpenCV5, DistortionModel::kRational8}) {
     CalibrationOptions opt = options;
@@ -218,42 +276,12 @@ ModelSelection SelectModel(const CalibrationData& data, const CalibrationOptions
     heldout.push_back(std::move(h));
     sel.scores.push_back(score);
   }
-  // Points some candidate explains; NaN in any scored candidate leaves a point out.
-  size_t n = 0;
-  for (const auto& f : flat) n = std::max(n, f.size());
-  std::vector<bool> counted(n, false);
-  std::vector<double> limits;
-  for (const auto& f : flat) limits.push_back(OutlierLimit(f, options));
-  for (size_t i = 0; i < n; ++i) {
-    bool finite = true, explained = false;
-    for (size_t m = 0; m < flat.size(); ++m) {
-      if (flat[m].empty()) continue;
-      finite = finite && std::isfinite(flat[m][i]);
-      explained = explained || flat[m][i] <= limits[m];
-    }
-    counted[i] = finite && explained;
-    if (finite && !explained) ++sel.unexplained_points;
-  }
-  double best = std::numeric_limits<double>::infinity();
+  std::vector<bool> counted;
+  sel.unexplained_points = CountedPoints(flat, options, counted);
   for (size_t m = 0; m < flat.size(); ++m) {
-    if (flat[m].empty()) continue;
-    double sum = 0;
-    int count = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (!counted[i]) continue;
-      sum += flat[m][i] * flat[m][i];
-      ++count;
-    }
-    ModelScore& s = sel.scores[m];
-    s.heldout_points = count;
-    s.heldout_rms_px = count ? std::sqrt(sum / count) : kNaN;
-    if (count) best = std::min(best, s.heldout_rms_px);
+    if (!flat[m].empty()) Score(flat[m], counted, sel.scores[m]);
   }
-  for (size_t m = 0; m < sel.scores.size() && sel.chosen < 0; ++m) {
-    const ModelScore& s = sel.scores[m];
-    if (s.failure.empty() && s.heldout_points > 0 && s.heldout_rms_px <= best * (1 + sel.tolerance))
-      sel.chosen = static_cast<int>(m);
-  }
+  sel.chosen = Simplest(sel.scores, sel.tolerance);
   if (sel.chosen < 0) {
     std::string why;
     for (const ModelScore& s : sel.scores)
