@@ -7,8 +7,10 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "calib/bootstrap.h"
 #include "calib/calibrate.h"
 #include "calib/detect.h"
+#include "calib/model_selection.h"
 #include "calib/multiview_reference.h"
 #include "calib/rectify.h"
 #include "calib/sources.h"
@@ -128,6 +130,36 @@ TEST(RealData, OpenCVStereoPairBeatsStereoCalibrate) {
   std::printf("rectified images: corners |dy| mean %.4f px over %d corners\n", sum_img / n_img,
               n_img);
   EXPECT_LT(sum_img / n_img, 0.15);
+}
+
+// The stereo set's evidence: held-out frames prefer opencv5 (none cannot
+// follow the lens, rational8's extra coefficients do not predict better),
+// and the bootstrap across its 13 pairs spreads the focal lengths by more
+// than the covariance states (1.6-3.1x with 32 draws and two seeds when
+// written; 1.3 leaves room for the scatter of 16 draws).
+TEST(RealData, OpenCVStereoModelChoiceAndBootstrap) {
+  THIRDEYE_REQUIRE_DATA(dir, "calib/opencv-stereo");
+  const LoadedObservations loaded = LoadOpenCVStereo(dir);
+  const ModelSelection sel = SelectModel(loaded.data, {});
+  for (const ModelScore& s : sel.scores) {
+    std::printf("%s: held-out RMS %.4f px over %d points %s\n",
+                DistortionModelName(s.model).c_str(), s.heldout_rms_px, s.heldout_points,
+                s.failure.c_str());
+  }
+  ASSERT_GE(sel.chosen, 0);
+  EXPECT_EQ(sel.scores[sel.chosen].model, DistortionModel::kOpenCV5);
+  EXPECT_GT(sel.scores[0].heldout_rms_px, 5 * sel.scores[sel.chosen].heldout_rms_px);
+  BootstrapOptions bopt;
+  bopt.resamples = 16;
+  const Bootstrap boot = BootstrapFrames(loaded.data, {}, sel.fit, bopt);
+  double sum = 0;
+  for (int c = 0; c < 2; ++c) {
+    const Quantities sigma = QuantitySigmas(sel.fit, c);
+    for (int q : {kFx, kFy}) sum += std::pow(boot.spread[c][q] / sigma[q], 2);
+  }
+  const double ratio = std::sqrt(sum / 4);
+  std::printf("focal length: bootstrap / covariance %.2f (pooled over both cameras)\n", ratio);
+  EXPECT_GT(ratio, 1.3);
 }
 
 TEST(RealData, MultiviewThreeCamerasMatchOpenCVReference) {
