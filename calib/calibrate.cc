@@ -32,17 +32,6 @@ double Median(std::vector<double> v) {
 
 bool Valid(const cv::Point2f& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
-Rigid3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat r;
-  cv::Rodrigues(rvec, r);
-  Rigid3d pose;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) pose.rotation(i, j) = r.at<double>(i, j);
-    pose.translation[i] = tvec.at<double>(i);
-  }
-  return pose;
-}
-
 // Closest rotation to a matrix (in the Frobenius sense).
 Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& m) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -136,12 +125,16 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
     const int n = static_cast<int>(std::count_if(pts.begin(), pts.end(), Valid));
     if (n < min_points) {
       frames[f].note[c] = fmt::format("only {} of {} points", n, data.board.NumPoints());
+      frames[f].dropped[c] = DropReason::kTooFewPoints;
       continue;
     }
-    auto dup = std::find_if(used.begin(), used.end(),
-                            [&](int g) { return SamePoints(data.points[g][c], pts); });
+    auto dup =
+        opt.keep_repeated_frames ? used.end() : std::find_if(used.begin(), used.end(), [&](int g) {
+          return SamePoints(data.points[g][c], pts);
+        });
     if (dup != used.end()) {
       frames[f].note[c] = "identical to frame " + data.frame_keys[*dup];
+      frames[f].dropped[c] = DropReason::kRepeated;
       continue;
     }
     used.push_back(f);
@@ -216,6 +209,7 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
         next.push_back(kept[i]);
       } else {
         frames[used[kept[i]]].note[c] = fmt::format("initial RMS {:.2f} px", errs[i]);
+        frames[used[kept[i]]].dropped[c] = DropReason::kInitialMisfit;
         log.push_back(
             fmt::format("camera '{}': frame {} dropped at initialisation (RMS {:.2f} px > "
                         "{:.2f})",
@@ -237,6 +231,7 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
     init.cam_from_board[f] = FromRvecTvec(rvecs[i], tvecs[i]);
     init.frame_rms[f] = per_view.at<double>(static_cast<int>(i));
     frames[f].note[c].clear();
+    frames[f].dropped[c] = DropReason::kNone;
   }
   log.push_back(
       fmt::format("camera '{}': initial fx {:.1f} fy {:.1f} cx {:.1f} cy {:.1f} from {} "
@@ -341,6 +336,7 @@ struct Observation {
   int camera, frame, point;
   double u, v, bx, by;
   bool outlier = false;
+  std::string reason{};  // why it was rejected
 };
 
 ceres::CostFunction* MakeCost(DistortionModel model, const Observation& o) {
@@ -418,6 +414,11 @@ class Refiner {
     sopt.parameter_tolerance = 1e-12;
     sopt.num_threads = 1;  // deterministic
     sopt.logging_type = ceres::SILENT;
+    // rational8's coefficients are nearly collinear on a small board: the
+    // damped normal equations can fail to factor several times in a row
+    // before the damping has grown enough, which is not a failure of the data
+    // (a solve that succeeded within Ceres' default of 5 is unchanged).
+    sopt.max_num_consecutive_invalid_steps = 40;
     ceres::Solver::Summary summary;
     ceres::Solve(sopt, problem_.get(), &summary);
     return summary;
@@ -446,6 +447,17 @@ Eigen::Matrix<double, 3, 4> QuaternionToRotationJacobian(const std::array<double
 }
 
 }  // namespace
+
+Rigid3d FromRvecTvec(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat r;
+  cv::Rodrigues(rvec, r);
+  Rigid3d pose;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.rotation(i, j) = r.at<double>(i, j);
+    pose.translation[i] = tvec.at<double>(i);
+  }
+  return pose;
+}
 
 std::string CalibrationOptions::Check() const {
   if (model != DistortionModel::kNone && model != DistortionModel::kOpenCV5 &&
@@ -541,6 +553,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     res.frames[f].key = data.frame_keys[f];
     res.frames[f].rms_px.assign(nc, kNaN);
     res.frames[f].note.assign(nc, "");
+    res.frames[f].dropped.assign(nc, DropReason::kNone);
   }
 
   // 1. Each camera alone, then the camera poses over the view graph.
@@ -612,6 +625,8 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
       ++counts.second;
       if (all[i] > limit) {
         obs[i].outlier = true;
+        obs[i].reason =
+            fmt::format("residual {:.3f} px > {:.3f} px (round {})", all[i], limit, round);
         ++counts.first;
         ++fresh;
       }
@@ -619,6 +634,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     for (const auto& [cf, counts] : per_obs) {
       if (counts.first <= opt.max_outlier_fraction * counts.second) continue;
       const auto [c, f] = cf;
+      res.frames[f].dropped[c] = DropReason::kOutliers;
       res.frames[f].note[c] =
           fmt::format("{} of {} points were outliers", counts.first, counts.second);
       res.log.push_back(fmt::format("camera '{}': frame {} dropped ({})", data.camera_names[c],
@@ -626,6 +642,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
       for (Observation& o : obs) {
         if (o.camera == c && o.frame == f && !o.outlier) {
           o.outlier = true;
+          o.reason = "its frame was dropped (" + res.frames[f].note[c] + ")";
           ++fresh;
         }
       }
@@ -656,8 +673,8 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
   double total_sq = 0;
   for (const Observation& o : obs) {
     const Eigen::Vector2d r = EvalResidual(opt.model, o, cams[o.camera], frames[o.frame]);
-    res.residuals.push_back(
-        {o.camera, o.frame, o.point, cv::Point2f(o.u, o.v), cv::Point2f(r.x(), r.y()), o.outlier});
+    res.residuals.push_back({o.camera, o.frame, o.point, cv::Point2f(o.u, o.v),
+                             cv::Point2f(r.x(), r.y()), o.outlier, o.reason});
     cam_all_sq[o.camera] += r.squaredNorm();
     ++cam_all_n[o.camera];
     if (o.outlier) {
