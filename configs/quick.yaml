@@ -23,10 +23,12 @@ cases:
     frames: 5
 matchers: all
 evaluation:
-  prediction_error: {comparison: gain_sad, tolerance: 8}   # thirdeye's default, docs/evaluation.md
+  # prediction_error: thirdeye's default (census 5x5, search within 1 px, informative
+  # pixels; docs/evaluation.md); any option of that page can be set here.
   variants:
-    paper: {comparison: sad, color: luma, window: 3, tolerance: 10}   # the study's eq. 1 as written
-  fill_holes: true
+    paper: {comparison: sad, color: luma, window: 3, tolerance: 10, search_radius: 0, informative: false}   # the study's eq. 1 as written
+    gain_sad: {comparison: gain_sad, window: 3, tolerance: 8, search_radius: 0, informative: false}   # thirdeye's default before the census one
+  maps: filled         # N(t) and ground truth both on the hole-filled map
 runner:
   jobs: 0              # one job per core
   threads_per_job: 1

@@ -328,8 +328,22 @@ std::vector<uint64_t> NeighbourBits(const cv::Mat& img, int r, Test test) {
   return out;
 }
 
+// Census words of the target, one vector per channel, when the window fits
+// 64-bit words (empty otherwise): computed once per evaluation, since every
+// search offset compares against the same target.
+using CensusWords = std::vector<std::vector<uint64_t>>;
+CensusWords TargetCensusWords(const std::vector<cv::Mat>& target,
+                              const PredictionErrorOptions& o) {
+  CensusWords words;
+  if (o.comparison != Comparison::kCensus || o.window * o.window - 1 > 64) return words;
+  for (const cv::Mat& t : target)
+    words.push_back(NeighbourBits(t, o.window / 2, [](float q, float p) { return q < p; }));
+  return words;
+}
+
 Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::Mat>& target,
-                    const cv::Mat& centre_defined, const PredictionErrorOptions& o) {
+                    const cv::Mat& centre_defined, const PredictionErrorOptions& o,
+                    const CensusWords& target_words = {}) {
   const int w = centre_defined.cols, h = centre_defined.rows, r = o.window / 2,
             nc = int(pred_in.size());
   // `defined` says which pixels take part in windows; the centre itself must
@@ -347,9 +361,13 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   out.value = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
   out.accurate = cv::Mat::zeros(h, w, CV_8U);
   out.incomplete = cv::Mat::zeros(h, w, CV_8U);
-  cv::Mat def64;
-  defined.convertTo(def64, CV_64F, 1.0 / 255.0);
-  const cv::Mat def_count = WindowSum(def64, r);
+  // Defined pixels per window: the mean of sad and zncc, and require_full.
+  cv::Mat def_count;
+  if (o.comparison != Comparison::kCensus || o.window_policy == WindowPolicy::kRequireFull) {
+    cv::Mat def64;
+    defined.convertTo(def64, CV_64F, 1.0 / 255.0);
+    def_count = WindowSum(def64, r);
+  }
   auto complete = [&](int y, int x) {  // every window pixel inside the image is defined
     const int in_image = (std::min(h, y + r + 1) - std::max(0, y - r)) *
                          (std::min(w, x + r + 1) - std::max(0, x - r));
@@ -438,12 +456,10 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   std::vector<std::vector<uint64_t>> pred_bits, target_bits;
   std::vector<uint64_t> valid;
   if (neighbours <= 64) {
-    for (int c = 0; c < nc; ++c) {
-      // NaN (undefined) neighbours compare false; `valid` leaves them out.
-      const auto darker = [](float q, float p) { return q < p; };
-      pred_bits.push_back(NeighbourBits(pred[c], r, darker));
-      target_bits.push_back(NeighbourBits(target[c], r, darker));
-    }
+    // NaN (undefined) neighbours compare false; `valid` leaves them out.
+    const auto darker = [](float q, float p) { return q < p; };
+    for (int c = 0; c < nc; ++c) pred_bits.push_back(NeighbourBits(pred[c], r, darker));
+    target_bits = target_words.empty() ? TargetCensusWords(target, o) : target_words;
     cv::Mat defined_f;
     defined.convertTo(defined_f, CV_32F);
     valid = NeighbourBits(defined_f, r, [](float q, float) { return q > 0; });
@@ -552,7 +568,7 @@ std::vector<double> SearchOffsets(double radius) {
 // the third-view point per unit of disparity, taken at disparity 0..1 so the
 // set does not depend on the map under test.
 cv::Mat InformativeMask(const std::vector<cv::Mat>& ref, const TripletGeometry& g, double error,
-                        const PredictionErrorOptions& o) {
+                        const PredictionErrorOptions& o, const CensusWords& ref_words) {
   const int w = ref[0].cols, h = ref[0].rows;
   const ThirdProjector project(g);
   cv::Mat informative(h, w, CV_8U, cv::Scalar(255));
@@ -573,7 +589,7 @@ cv::Mat InformativeMask(const std::vector<cv::Mat>& ref, const TripletGeometry& 
           shifted[c].at<float>(y, x) = Bilinear(ref[c], sx, sy);
       }
     });
-    const Comparisons self = Compare(shifted, ref, defined, o);
+    const Comparisons self = Compare(shifted, ref, defined, o, ref_words);
     informative &= cv::Mat(defined & ~self.accurate);
   }
   return informative;
@@ -773,6 +789,8 @@ PredictionErrorOptions PredictionErrorOptions::PaperExact(double tolerance) {
   o.window_policy = WindowPolicy::kDefinedOnly;
   o.border = 0;
   o.pixel_set = PixelSet::kAll;
+  o.search_radius = 0;
+  o.informative = false;
   return o;
 }
 
@@ -797,6 +815,9 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
                                              const PredictionErrorOptions& o) {
   CheckInputs(reference, third, disparity, g, o);
   const std::vector<cv::Mat> ref = Channels(reference, o.color);
+  // The reference is the target of inverse warping and of the informative test.
+  const CensusWords ref_words =
+      o.variant == WarpVariant::kInverse ? TargetCensusWords(ref, o) : CensusWords{};
   const std::vector<cv::Mat> thr = Channels(third, o.color);
   const int nc = static_cast<int>(ref.size());
 
@@ -816,7 +837,7 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     cv::bitwise_and(counted, BorderMask(w, h, o.border), counted);
     if (o.informative) {
       const cv::Mat informative =
-          InformativeMask(ref, g, o.informative_error - o.search_radius, o);
+          InformativeMask(ref, g, o.informative_error - o.search_radius, o, ref_words);
       res.uninformative = cv::countNonZero(cv::Mat(counted & ~informative));
       cv::bitwise_and(counted, informative, counted);
     }
@@ -853,10 +874,12 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     }
   }
 
-  Comparisons cmp = Compare(pred, *target, defined, o);
+  const CensusWords target_words =
+      target == &ref && !ref_words.empty() ? ref_words : TargetCensusWords(*target, o);
+  Comparisons cmp = Compare(pred, *target, defined, o, target_words);
   // The search: accurate at any offset; the comparison value is the best one.
   for (size_t i = 0; i < searched.size(); ++i) {
-    const Comparisons other = Compare(searched[i], *target, searched_defined[i], o);
+    const Comparisons other = Compare(searched[i], *target, searched_defined[i], o, target_words);
     cv::bitwise_or(cmp.accurate, other.accurate, cmp.accurate);
     cv::Mat better = other.value < cmp.value;  // false where either is NaN
     other.value.copyTo(cmp.value, better | ((cmp.value != cmp.value) & (other.value == other.value)));

@@ -59,11 +59,16 @@ enum class ToleranceUnit {
 
 struct PredictionErrorOptions {
   WarpVariant variant = WarpVariant::kInverse;
-  Comparison comparison = Comparison::kGainSad;
+  // The default (census 5x5, search_radius 1, informative pixels) was chosen
+  // on the six cases of configs/quick.yaml and configs/middlebury.yaml, with
+  // a leave-one-case-out check: docs/evaluation.md, "The shipped default".
+  // Census compares orders, not levels, so exposure and illumination
+  // differences between the pair and the third view change it little.
+  Comparison comparison = Comparison::kCensus;
   ColorMode color = ColorMode::kLuma;
-  int window = 3;  // odd side of the square comparison window
+  int window = 5;  // odd side of the square comparison window
   // sad / gain_sad: accurate when the error is <= tolerance (unit below).
-  double tolerance = 8.0;  // chosen by the sweep in docs/evaluation.md
+  double tolerance = 8.0;  // gain_sad's setting from the ladder sweep in docs/evaluation.md
   ToleranceUnit tolerance_unit = ToleranceUnit::kMeanPerPixel;
   // zncc: accurate when the correlation is >= zncc_min.
   double zncc_min = 0.8;
@@ -90,15 +95,15 @@ struct PredictionErrorOptions {
   // The ground truth's bad > 1 px accepts any estimate within 1 px of the
   // truth; without this, N(t) also rejects those for photometric imprecision
   // (interpolation, sub-pixel quantisation), which bad1 does not measure.
-  double search_radius = 0;
+  double search_radius = 1;
   // Inverse warping: count only informative pixels, where the reference
   // texture would reveal a disparity error of `informative_error` px: the
   // reference displaced along the third view's epipolar direction by that
   // error (less search_radius) fails the comparison with itself on both
   // sides. Elsewhere (flat or edge-parallel texture) any disparity predicts
   // the third view, so a verdict there says nothing about the map.
-  bool informative = false;
-  double informative_error = 2.0;
+  bool informative = true;
+  double informative_error = 2.5;
   // Keep the synthesized view, error image and accuracy mask in the result.
   bool keep_images = false;
 

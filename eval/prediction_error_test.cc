@@ -45,8 +45,17 @@ cv::Mat RenderCollinearThird(int w, int h, double k, double d) {
 
 Camera TestCamera(int w, int h) { return Camera::Pinhole(w, h, 100, (w - 1) / 2.0, (h - 1) / 2.0); }
 
-PredictionErrorOptions PlainSad(double tolerance = 2.0) {
+// The per-pixel verdict alone: no search around the disparity, every pixel
+// counted (the mechanisms below are tested on their own).
+PredictionErrorOptions NoSearch() {
   PredictionErrorOptions o;
+  o.search_radius = 0;
+  o.informative = false;
+  return o;
+}
+
+PredictionErrorOptions PlainSad(double tolerance = 2.0) {
+  PredictionErrorOptions o = NoSearch();
   o.comparison = Comparison::kSad;
   o.window = 3;
   o.tolerance = tolerance;
@@ -167,7 +176,7 @@ TEST(PredictionError, GainHurtsSadButNotZnccCensusOrGainSad) {
   const cv::Mat third = RenderCollinearThird(w, h, k, d) * 0.6 + 20;  // darker third view
   const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
   const cv::Mat disp = ConstantDisparity(ref, d);
-  PredictionErrorOptions o;
+  PredictionErrorOptions o = NoSearch();
   o.border = 8;
   o.window = 5;
   o.comparison = Comparison::kSad;
@@ -270,7 +279,7 @@ TEST(PredictionError, ImagesAreKeptOnRequest) {
 TEST(PredictionError, BadInputIsAnInputError) {
   const cv::Mat ref = RenderReference(40, 30);
   const auto g = TripletGeometry::Collinear(TestCamera(40, 30), 1);
-  const PredictionErrorOptions o;
+  const PredictionErrorOptions o = NoSearch();
   EXPECT_THROW(
       ComputePredictionError(ref, ref, ConstantDisparity(RenderReference(30, 30), 1), g, o),
       InputError);
@@ -292,7 +301,7 @@ TEST(PredictionError, BadInputIsAnInputError) {
 }
 
 TEST(PredictionError, OptionsRoundTripThroughParams) {
-  PredictionErrorOptions o;
+  PredictionErrorOptions o = NoSearch();
   o.comparison = Comparison::kCensus;
   o.window = 7;
   o.census_max_fraction = 0.3;
@@ -352,7 +361,12 @@ TEST(PredictionErrorDefault, ABrightnessChangeBetweenTheViewsIsTolerated) {
             99.0);
 }
 
-TEST(PredictionErrorDefault, AOnePixelErrorOnTextureIsDetected) {
+// Ground truth calls an estimate bad when it is more than 1 px off, and the
+// default accepts what some disparity within 1 px predicts, so it does not
+// hold errors inside that band against a map; on this smooth texture
+// (features 4-7 px wide) it detects constant errors from 2 px on. Without the
+// search (search_radius 0) a 1 px error itself is detected.
+TEST(PredictionErrorDefault, ErrorsOnTextureAreDetected) {
   const int w = 120, h = 80;
   const double d = 3;
   for (const double k : {1.0, 2.0, -2.0}) {
@@ -360,14 +374,17 @@ TEST(PredictionErrorDefault, AOnePixelErrorOnTextureIsDetected) {
     const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
     PredictionErrorOptions o;
     o.border = 10;
-    const double exact =
-        ComputePredictionError(ref, third, ConstantDisparity(ref, d), g, o).accurate_percent;
-    EXPECT_GE(exact, 99.0) << "k = " << k;
-    for (const double e : {1.0, -1.0})
-      EXPECT_LT(
-          ComputePredictionError(ref, third, ConstantDisparity(ref, d + e), g, o).accurate_percent,
-          50.0)
-          << "k = " << k << ", error " << e;
+    const auto n = [&](double err) {
+      return ComputePredictionError(ref, third, ConstantDisparity(ref, d + err), g, o)
+          .accurate_percent;
+    };
+    EXPECT_GE(n(0), 99.0) << "k = " << k;
+    EXPECT_GE(n(0.5), 99.0) << "k = " << k;
+    for (const double e : {2.0, -2.0, 3.0, -3.0})
+      EXPECT_LT(n(e), 50.0) << "k = " << k << ", error " << e;
+    o.search_radius = 0;
+    o.informative_error = 2.0;
+    for (const double e : {1.0, -1.0}) EXPECT_LT(n(e), 50.0) << "k = " << k << ", error " << e;
   }
 }
 
@@ -382,7 +399,7 @@ TEST(PredictionError, CensusFractionMatchesADirectCount) {
   cv::Mat disp = ConstantDisparity(ref, 0);
   disp(cv::Rect(10, 5, 4, 6)).setTo(kNaN);
   const auto g = TripletGeometry::Collinear(TestCamera(w, h), 1);
-  PredictionErrorOptions o;
+  PredictionErrorOptions o = NoSearch();
   o.comparison = Comparison::kCensus;
   o.window = 2 * r + 1;
   o.search_radius = 0;
