@@ -205,8 +205,9 @@ TEST_F(BadInput, NonFiniteDisparityCountsAsNoEstimate) {
     const float minus_inf = -inf;
     for (int x = 0; x < kWidth; ++x) f.write(reinterpret_cast<const char*>(&minus_inf), 4);
   }
-  const CliRun r =
-      Thirdeye(EvaluateWith(Path("odd.pfm")) + " --third-offset 1 --json " + Path("out.json"));
+  // Every pixel counted, so each bad row is counted whole.
+  const CliRun r = Thirdeye(EvaluateWith(Path("odd.pfm")) +
+                            " --third-offset 1 --set informative=false --json " + Path("out.json"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(Path("out.json"));
   const nlohmann::json j = nlohmann::json::parse(in).at("prediction_error");
