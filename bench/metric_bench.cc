@@ -33,7 +33,8 @@ const Case& Tsukuba() {
   static Case c = [] {
     Case out;
     const char* root = std::getenv("THIRDEYE_DATA");
-    const std::string dir = std::string(root ? root : "../shared/data") + "/middlebury/2001/tsukuba";
+    const std::string dir =
+        std::string(root ? root : "../shared/data") + "/middlebury/2001/tsukuba";
     try {
       out.frame = thirdeye::OpenTsukuba(dir, {3, 4, 5})->LoadFrame(0);
       out.disparity = out.frame.gt.disparity_left.clone();
@@ -69,8 +70,8 @@ double CheapestMatcherSeconds() {
       auto matcher = thirdeye::MatcherRegistry::Global().Create(m, {});
       const double t = MedianCpuSeconds(
           [&] {
-            matcher->Match({c.frame.left, c.frame.right, c.frame.min_disparity,
-                            c.frame.max_disparity});
+            matcher->Match(
+                {c.frame.left, c.frame.right, c.frame.min_disparity, c.frame.max_disparity});
           },
           3);
       if (t < best) best = t, name = m;

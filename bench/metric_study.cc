@@ -146,9 +146,9 @@ std::map<std::string, CaseScore> Score(const std::vector<Frame>& frames,
       bad1.push_back(m.bad1);
       const auto [counted_bad1, pixel] = CountedBad1(r, m.disparity, f.triplet, masks);
       oracle.push_back(-counted_bad1);
-      textured.push_back(-ScoreAgainstGroundTruth(m.disparity, f.triplet.gt.disparity_left,
-                                                  textured_masks)
-                              .bad1_nonocc());
+      textured.push_back(
+          -ScoreAgainstGroundTruth(m.disparity, f.triplet.gt.disparity_left, textured_masks)
+               .bad1_nonocc());
       pixel_agree[f.case_name] += pixel;
       n_sum[f.case_name] += r.accurate_percent;
       counted_sum[f.case_name] += double(r.counted) / m.disparity.total();
@@ -193,8 +193,7 @@ std::map<std::string, CaseScore> Score(const std::vector<Frame>& frames,
     s.pixel_agreement = pixel_agree[c] / std::max(1, n_count[c]);
     s.counted_fraction = counted_sum[c] / std::max(1, n_count[c]);
     for (double x : textured_rho[c]) s.textured_spearman += x / textured_rho[c].size();
-    s.textured_decisive =
-        textured_pairs[c] ? textured_agree[c] / textured_pairs[c] : std::nan("");
+    s.textured_decisive = textured_pairs[c] ? textured_agree[c] / textured_pairs[c] : std::nan("");
     out[c] = s;
   }
   return out;
@@ -213,8 +212,7 @@ PredictionErrorOptions Parse(const std::string& spec) {
 }
 
 std::vector<std::string> DefaultGrid() {
-  std::vector<std::string> out = {"comparison=gain_sad,tolerance=8",
-                                  "comparison=sad,tolerance=10"};
+  std::vector<std::string> out = {"comparison=gain_sad,tolerance=8", "comparison=sad,tolerance=10"};
   for (const char* cmp : {"comparison=gain_sad,tolerance=4", "comparison=gain_sad,tolerance=8",
                           "comparison=census,window=5", "comparison=zncc,window=5,zncc_min=0.7"})
     for (const char* search : {"search_radius=0", "search_radius=1"})
@@ -273,12 +271,14 @@ int main(int argc, char** argv) {
         const CaseScore& s = scores.back()[name];
         std::printf(
             " | %s %.2f/%.2f (oracle %.2f/%.2f, textured %.2f/%.2f, pixels %.2f, counted %.2f)",
-            name.substr(0, 6).c_str(), s.spearman, s.decisive, s.oracle_spearman,
-            s.oracle_decisive, s.textured_spearman, s.textured_decisive, s.pixel_agreement,
-            s.counted_fraction);
-        jc["cases"][name] = {{"spearman", s.spearman}, {"decisive", s.decisive},
-                             {"pairs", s.pairs},       {"frames", s.frames},
-                             {"mean_n", s.mean_n},     {"oracle_spearman", s.oracle_spearman},
+            name.substr(0, 6).c_str(), s.spearman, s.decisive, s.oracle_spearman, s.oracle_decisive,
+            s.textured_spearman, s.textured_decisive, s.pixel_agreement, s.counted_fraction);
+        jc["cases"][name] = {{"spearman", s.spearman},
+                             {"decisive", s.decisive},
+                             {"pairs", s.pairs},
+                             {"frames", s.frames},
+                             {"mean_n", s.mean_n},
+                             {"oracle_spearman", s.oracle_spearman},
                              {"oracle_decisive", s.oracle_decisive},
                              {"pixel_agreement", s.pixel_agreement},
                              {"textured_spearman", s.textured_spearman},

@@ -302,6 +302,13 @@ struct Comparisons {
   cv::Mat incomplete;  // CV_8UC1: centre defined but window not complete (kRequireFull)
 };
 
+// A neighbour's census value: -1 darker than the centre by more than the dead
+// band, +1 brighter by more (only with a dead band), 0 otherwise.
+int Ternary(float q, float p, float deadband) {
+  if (q < p - deadband) return -1;
+  return deadband > 0 && q > p + deadband ? 1 : 0;
+}
+
 // One 64-bit word per pixel over the neighbours of a window of radius r (at
 // most 64 of them): bit j (row-major, centre skipped) is test(neighbour,
 // pixel). Neighbours outside the image give 0.
@@ -332,13 +339,25 @@ std::vector<uint64_t> NeighbourBits(const cv::Mat& img, int r, Test test) {
 // 64-bit words (empty otherwise): computed once per evaluation, since every
 // search offset compares against the same target.
 using CensusWords = std::vector<std::vector<uint64_t>>;
-CensusWords TargetCensusWords(const std::vector<cv::Mat>& target,
-                              const PredictionErrorOptions& o) {
-  CensusWords words;
-  if (o.comparison != Comparison::kCensus || o.window * o.window - 1 > 64) return words;
-  for (const cv::Mat& t : target)
-    words.push_back(NeighbourBits(t, o.window / 2, [](float q, float p) { return q < p; }));
-  return words;
+CensusWords TargetCensusWords(const std::vector<cv::Mat>& target, const PredictionErrorOptions& o);
+
+// The census planes of one image: per channel the "darker" word (q < p - e)
+// and, with a dead band e > 0, the "brighter" word (q > p + e), so that a
+// neighbour within e of the centre is "equal" in both views and never
+// differs: flat regions then carry no bits that noise can flip.
+CensusWords CensusPlanes(const std::vector<cv::Mat>& image, int r, double deadband) {
+  CensusWords planes;
+  const float e = static_cast<float>(deadband);
+  for (const cv::Mat& m : image) {
+    planes.push_back(NeighbourBits(m, r, [e](float q, float p) { return q < p - e; }));
+    if (e > 0) planes.push_back(NeighbourBits(m, r, [e](float q, float p) { return q > p + e; }));
+  }
+  return planes;
+}
+
+CensusWords TargetCensusWords(const std::vector<cv::Mat>& target, const PredictionErrorOptions& o) {
+  if (o.comparison != Comparison::kCensus || o.window * o.window - 1 > 64) return {};
+  return CensusPlanes(target, o.window / 2, o.census_deadband);
 }
 
 Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::Mat>& target,
@@ -453,12 +472,12 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   // the window incomplete). Windows up to 7x7 use one 64-bit word per pixel
   // and channel.
   const int neighbours = o.window * o.window - 1;
+  const float deadband = static_cast<float>(o.census_deadband);
   std::vector<std::vector<uint64_t>> pred_bits, target_bits;
   std::vector<uint64_t> valid;
   if (neighbours <= 64) {
     // NaN (undefined) neighbours compare false; `valid` leaves them out.
-    const auto darker = [](float q, float p) { return q < p; };
-    for (int c = 0; c < nc; ++c) pred_bits.push_back(NeighbourBits(pred[c], r, darker));
+    pred_bits = CensusPlanes(pred, r, o.census_deadband);
     target_bits = target_words.empty() ? TargetCensusWords(target, o) : target_words;
     cv::Mat defined_f;
     defined.convertTo(defined_f, CV_32F);
@@ -476,8 +495,12 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
       if (!valid.empty()) {
         const size_t i = static_cast<size_t>(y) * w + x;
         bits = nc * std::popcount(valid[i]);
-        for (int c = 0; c < nc; ++c)
-          differ += std::popcount((pred_bits[c][i] ^ target_bits[c][i]) & valid[i]);
+        const size_t per_channel = pred_bits.size() / nc;  // 1, or 2 with a dead band
+        for (size_t c = 0; c < pred_bits.size(); c += per_channel) {
+          uint64_t diff = pred_bits[c][i] ^ target_bits[c][i];
+          if (per_channel == 2) diff |= pred_bits[c + 1][i] ^ target_bits[c + 1][i];
+          differ += std::popcount(diff & valid[i]);
+        }
       } else {
         for (int dy = -r; dy <= r; ++dy) {
           const int qy = y + dy;
@@ -486,10 +509,9 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
             const int qx = x + dx;
             if ((dx == 0 && dy == 0) || qx < 0 || qx >= w || !defined.at<uchar>(qy, qx)) continue;
             for (int c = 0; c < nc; ++c) {
-              const bool bp = pred[c].at<float>(qy, qx) < pred[c].at<float>(y, x);
-              const bool bt = target[c].at<float>(qy, qx) < target[c].at<float>(y, x);
               ++bits;
-              differ += bp != bt;
+              differ += Ternary(pred[c].at<float>(qy, qx), pred[c].at<float>(y, x), deadband) !=
+                        Ternary(target[c].at<float>(qy, qx), target[c].at<float>(y, x), deadband);
             }
           }
         }
@@ -512,9 +534,8 @@ struct InverseWarp {
 
 // With `zbuf`, pixels hidden in the third view are cleared from `counted`.
 InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Mat& disparity,
-                                   const TripletGeometry& g, double delta,
-                                   const Rendering* zbuf, double visibility_tolerance,
-                                   cv::Mat& counted) {
+                                   const TripletGeometry& g, double delta, const Rendering* zbuf,
+                                   double visibility_tolerance, cv::Mat& counted) {
   const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows;
   InverseWarp out;
   for (size_t c = 0; c < thr.size(); ++c) out.pred.emplace_back(h, w, CV_32F, cv::Scalar(kNaN));
@@ -661,6 +682,8 @@ std::string PredictionErrorOptions::Check() const {
     why << "flat_stddev must be finite and >= 0 (got " << flat_stddev << ")";
   else if (!(census_max_fraction >= 0 && census_max_fraction <= 1))
     why << "census_max_fraction must lie in [0, 1] (got " << census_max_fraction << ")";
+  else if (!(std::isfinite(census_deadband) && census_deadband >= 0))
+    why << "census_deadband must be finite and >= 0 (got " << census_deadband << ")";
   else if (border < 0)
     why << "border must be >= 0 (got " << border << ")";
   else if (pixel_set == PixelSet::kMask && (mask.empty() || mask.type() != CV_8UC1))
@@ -704,6 +727,9 @@ std::vector<ParamSpec> PredictionErrorOptions::Specs() {
                         0, 255),
       ParamSpec::Double("census_max_fraction", d.census_max_fraction,
                         "census: largest fraction of differing bits counted accurate", 0, 1),
+      ParamSpec::Double("census_deadband", d.census_deadband,
+                        "census: neighbours within this of the centre (0..255) count as equal", 0,
+                        255),
       ParamSpec::Int("border", d.border, "pixels at the image edge that are not counted", 0, 10000),
       ParamSpec::Choice("window_policy", ToString(d.window_policy), NamesOf(kPolicies),
                         "undefined synthesized pixels in a window: left out (defined_only), make "
@@ -738,6 +764,7 @@ PredictionErrorOptions PredictionErrorOptions::FromParams(const ParamSet& p) {
   o.zncc_min = p.GetDouble("zncc_min");
   o.flat_stddev = p.GetDouble("flat_stddev");
   o.census_max_fraction = p.GetDouble("census_max_fraction");
+  o.census_deadband = p.GetDouble("census_deadband");
   o.border = static_cast<int>(p.GetInt("border"));
   o.window_policy = ValueOf(kPolicies, p.GetString("window_policy"));
   o.pixel_set = ValueOf(kPixelSets, p.GetString("pixels"));
@@ -767,6 +794,7 @@ ParamSet PredictionErrorOptions::ToParams() const {
   p.Set("zncc_min", num(zncc_min));
   p.Set("flat_stddev", num(flat_stddev));
   p.Set("census_max_fraction", num(census_max_fraction));
+  p.Set("census_deadband", num(census_deadband));
   p.Set("border", std::to_string(border));
   p.Set("window_policy", ToString(window_policy));
   if (pixel_set != PixelSet::kMask) p.Set("pixels", ToString(pixel_set));
@@ -882,7 +910,8 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     const Comparisons other = Compare(searched[i], *target, searched_defined[i], o, target_words);
     cv::bitwise_or(cmp.accurate, other.accurate, cmp.accurate);
     cv::Mat better = other.value < cmp.value;  // false where either is NaN
-    other.value.copyTo(cmp.value, better | ((cmp.value != cmp.value) & (other.value == other.value)));
+    other.value.copyTo(cmp.value,
+                       better | ((cmp.value != cmp.value) & (other.value == other.value)));
   }
 
   double sum_value = 0, sum_sq = 0;

@@ -77,6 +77,12 @@ struct PredictionErrorOptions {
   double flat_stddev = 2.0;
   // census: accurate when at most this fraction of the census bits differ.
   double census_max_fraction = 0.25;
+  // census: neighbours within this many grey levels (0..255) of the centre
+  // count as equal (a ternary census); 0 is the classic binary census. A dead
+  // band keeps sensor noise on flat regions from flipping bits; it lifts
+  // Tsukuba but lowers daylight and misorders the Books noise ladder, so it
+  // is off by default (docs/evaluation.md, "Known limits").
+  double census_deadband = 0;
   // Pixels closer than this to the image edge are not counted.
   int border = 0;
   // Window pixels where the synthesized view is undefined (the centre must

@@ -193,6 +193,9 @@ TEST(PredictionError, GainHurtsSadButNotZnccCensusOrGainSad) {
   EXPECT_DOUBLE_EQ(ComputePredictionError(ref, third, disp, g, o).accurate_percent, 100.0);
   o.comparison = Comparison::kCensus;
   o.census_max_fraction = 0.05;
+  // The binary census is invariant to any increasing brightness change; a dead
+  // band in grey levels is not exactly (it scales with the gain), so 0 here.
+  o.census_deadband = 0;
   EXPECT_DOUBLE_EQ(ComputePredictionError(ref, third, disp, g, o).accurate_percent, 100.0);
   // ... and all of them still reject a wrong disparity.
   for (Comparison c : {Comparison::kGainSad, Comparison::kZncc, Comparison::kCensus}) {
@@ -389,38 +392,43 @@ TEST(PredictionErrorDefault, ErrorsOnTextureAreDetected) {
 }
 
 // The census comparison's per-pixel bit fraction against a direct count, on
-// a noisy pair with holes (undefined neighbours are left out of both counts).
+// a noisy pair with holes (undefined neighbours are left out of both counts),
+// for the binary census and the ternary one with a dead band.
 TEST(PredictionError, CensusFractionMatchesADirectCount) {
   const int w = 40, h = 30, r = 2;
   cv::Mat ref(h, w, CV_32F), third(h, w, CV_32F);
   cv::RNG rng(7);
-  rng.fill(ref, cv::RNG::UNIFORM, 0, 255);
-  rng.fill(third, cv::RNG::UNIFORM, 0, 255);
+  rng.fill(ref, cv::RNG::UNIFORM, 0, 40);
+  rng.fill(third, cv::RNG::UNIFORM, 0, 40);
   cv::Mat disp = ConstantDisparity(ref, 0);
   disp(cv::Rect(10, 5, 4, 6)).setTo(kNaN);
   const auto g = TripletGeometry::Collinear(TestCamera(w, h), 1);
-  PredictionErrorOptions o = NoSearch();
-  o.comparison = Comparison::kCensus;
-  o.window = 2 * r + 1;
-  o.search_radius = 0;
-  o.informative = false;
-  o.keep_images = true;
-  const auto res = ComputePredictionError(ref, third, disp, g, o);
-  const auto defined = [&](int y, int x) { return std::isfinite(disp.at<float>(y, x)); };
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      if (!defined(y, x)) continue;
-      int bits = 0, differ = 0;
-      for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
-        for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
-          if ((qx == x && qy == y) || !defined(qy, qx)) continue;
-          ++bits;
-          differ += (third.at<float>(qy, qx) < third.at<float>(y, x)) !=
-                    (ref.at<float>(qy, qx) < ref.at<float>(y, x));
-        }
-      ASSERT_FLOAT_EQ(res.error.at<float>(y, x), float(double(differ) / bits))
-          << "at " << x << "," << y;
-    }
+  for (const float band : {0.0f, 6.0f}) {
+    PredictionErrorOptions o = NoSearch();
+    o.comparison = Comparison::kCensus;
+    o.window = 2 * r + 1;
+    o.census_deadband = band;
+    o.keep_images = true;
+    const auto res = ComputePredictionError(ref, third, disp, g, o);
+    const auto defined = [&](int y, int x) { return std::isfinite(disp.at<float>(y, x)); };
+    const auto code = [&](const cv::Mat& m, int qy, int qx, int y, int x) {
+      const float q = m.at<float>(qy, qx), c = m.at<float>(y, x);
+      return q < c - band ? -1 : (band > 0 && q > c + band ? 1 : 0);
+    };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (!defined(y, x)) continue;
+        int bits = 0, differ = 0;
+        for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
+          for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+            if ((qx == x && qy == y) || !defined(qy, qx)) continue;
+            ++bits;
+            differ += code(third, qy, qx, y, x) != code(ref, qy, qx, y, x);
+          }
+        ASSERT_FLOAT_EQ(res.error.at<float>(y, x), float(double(differ) / bits))
+            << "at " << x << "," << y << ", dead band " << band;
+      }
+  }
 }
 
 TEST(PredictionError, SearchAcceptsNearbyDisparitiesOnly) {
