@@ -26,11 +26,11 @@ cases:
     set: [quality.samples_per_pixel=4]
 matchers: [sad, shd, elas, bp, fbs]
 evaluation:
-  # prediction_error: thirdeye's default (census 5x5, search within 1 px, informative
-  # pixels; docs/evaluation.md); any option of that page can be set here.
+  # The cheap single-pass comparison: this config tests scale-out, not the metric,
+  # and the census search would double the test's time.
+  prediction_error: {comparison: gain_sad, window: 3, tolerance: 8, search_radius: 0, informative: false}
   variants:
     paper: {comparison: sad, color: luma, window: 3, tolerance: 10, search_radius: 0, informative: false}   # the study's eq. 1 as written
-    gain_sad: {comparison: gain_sad, window: 3, tolerance: 8, search_radius: 0, informative: false}   # thirdeye's default before the census one
   maps: filled         # N(t) and ground truth both on the hole-filled map
 runner:
   jobs: 0
