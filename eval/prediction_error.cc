@@ -327,9 +327,9 @@ std::vector<uint64_t> NeighbourBits(const cv::Mat& img, int r, Test test) {
         const int qy = y + dy;
         const uint64_t bit = uint64_t{1} << j++;
         if (qy < 0 || qy >= h) continue;
-        const float* q = img.ptr<float>(qy) + dx;
+        const float* q = img.ptr<float>(qy);
         const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
-        for (int x = x0; x < x1; ++x) o[x] |= test(q[x], c[x]) ? bit : 0;
+        for (int x = x0; x < x1; ++x) o[x] |= test(q[x + dx], c[x]) ? bit : 0;
       }
   });
   return out;
