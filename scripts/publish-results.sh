@@ -15,4 +15,23 @@ for item in plan.json jobs runs plots examples index.html summary.json frames.cs
             validation.md validation.csv variants.md variants.csv disagreement.md disagreement.csv; do
   [ -e "$src/$item" ] && cp -r "$src/$item" "$dest/"
 done
+# Committed records name no machine: paths under the data root become relative
+# to it, paths under the repository relative to the repository, and the run's
+# output directory is written as its destination.
+repo=$(cd "$(dirname "$0")/.." && pwd)
+data=$(cd "${THIRDEYE_DATA:-$repo/../shared/data}" 2>/dev/null && pwd || echo "")
+out=$(cd "$src" && pwd)
+python3 - "$dest" "$repo" "$data" "$out" <<'PY'
+import pathlib, sys
+dest, repo, data, out = sys.argv[1:5]
+files = [pathlib.Path(dest) / "plan.json"] + sorted((pathlib.Path(dest) / "runs").glob("*.json"))
+for f in files:
+    if not f.exists():
+        continue
+    text = f.read_text()
+    if data:
+        text = text.replace(data + "/", "")
+    text = text.replace(out, dest).replace(repo + "/", "")
+    f.write_text(text)
+PY
 du -sh "$dest"
