@@ -392,6 +392,16 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
                          (std::min(w, x + r + 1) - std::max(0, x - r));
     return def_count.at<double>(y, x) >= in_image - 0.5;
   };
+  // Whether pixel (y, x) gets a comparison: its centre is defined and, under
+  // require_full, its window too (else it is marked incomplete).
+  auto compared = [&](int y, int x) {
+    if (!centre_defined.at<uchar>(y, x)) return false;
+    if (o.window_policy == WindowPolicy::kRequireFull && !complete(y, x)) {
+      out.incomplete.at<uchar>(y, x) = 255;
+      return false;
+    }
+    return true;
+  };
   auto zeroed = [&](const cv::Mat& m) {
     cv::Mat z;
     m.convertTo(z, CV_64F);
@@ -411,11 +421,7 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
     ParallelFor(0, h, [&](int64_t yy) {
       const int y = static_cast<int>(yy);
       for (int x = 0; x < w; ++x) {
-        if (!centre_defined.at<uchar>(y, x)) continue;
-        if (o.window_policy == WindowPolicy::kRequireFull && !complete(y, x)) {
-          out.incomplete.at<uchar>(y, x) = 255;
-          continue;
-        }
+        if (!compared(y, x)) continue;
         const double n = def_count.at<double>(y, x);
         const double mean = sum.at<double>(y, x) / n;  // per pixel, channels summed
         const double e = o.tolerance_unit == ToleranceUnit::kMeanPerPixel ? mean / nc : mean * full;
@@ -443,11 +449,7 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
     ParallelFor(0, h, [&](int64_t yy) {
       const int y = static_cast<int>(yy);
       for (int x = 0; x < w; ++x) {
-        if (!centre_defined.at<uchar>(y, x)) continue;
-        if (o.window_policy == WindowPolicy::kRequireFull && !complete(y, x)) {
-          out.incomplete.at<uchar>(y, x) = 255;
-          continue;
-        }
+        if (!compared(y, x)) continue;
         const double n = def_count.at<double>(y, x) * nc;
         const double mp = Sp.at<double>(y, x) / n, mt = St.at<double>(y, x) / n;
         const double vp = std::max(0.0, Spp.at<double>(y, x) / n - mp * mp);
@@ -486,11 +488,7 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   ParallelFor(0, h, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     for (int x = 0; x < w; ++x) {
-      if (!centre_defined.at<uchar>(y, x)) continue;
-      if (o.window_policy == WindowPolicy::kRequireFull && !complete(y, x)) {
-        out.incomplete.at<uchar>(y, x) = 255;
-        continue;
-      }
+      if (!compared(y, x)) continue;
       int bits = 0, differ = 0;
       if (!valid.empty()) {
         const size_t i = static_cast<size_t>(y) * w + x;
