@@ -1,6 +1,9 @@
 // Cost of the prediction error per megapixel against the cheapest registered
-// matcher, on one thread, on Tsukuba (col3 reference, col4 right, col5 third)
-// scored with its filled ground-truth map. Every metric benchmark reports
+// matcher, on one thread, on two real triplets scored with their filled
+// ground-truth maps: Tsukuba (col3 reference, col4 right, col5 third; 16
+// disparity levels) and 2005 Books at third size (view1/view5, third view3;
+// about 80 levels). The metric's cost does not depend on the disparity range,
+// a matcher's does, so the ratio is given for both. Every benchmark reports
 // `ratio_vs_cheapest_matcher` = (metric CPU time) / (CPU time of the fastest
 // matcher on the same pair, measured once in this process) and `ms_per_mpx`.
 //
@@ -12,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,27 +30,9 @@ namespace {
 struct Case {
   thirdeye::TripletFrame frame;
   cv::Mat disparity;
+  double cheapest_seconds = 0;  // CPU seconds of the fastest matcher on this pair
   bool ok = false;
 };
-
-const Case& Tsukuba() {
-  static Case c = [] {
-    Case out;
-    const char* root = std::getenv("THIRDEYE_DATA");
-    const std::string dir =
-        std::string(root ? root : "../shared/data") + "/middlebury/2001/tsukuba";
-    try {
-      out.frame = thirdeye::OpenTsukuba(dir, {3, 4, 5})->LoadFrame(0);
-      out.disparity = out.frame.gt.disparity_left.clone();
-      thirdeye::FillHolesByBackground(out.disparity);
-      out.ok = true;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "tsukuba not available (%s); set THIRDEYE_DATA\n", e.what());
-    }
-    return out;
-  }();
-  return c;
-}
 
 template <typename F>
 double MedianCpuSeconds(F&& fn, int runs) {
@@ -60,36 +46,53 @@ double MedianCpuSeconds(F&& fn, int runs) {
   return t[t.size() / 2];
 }
 
-// CPU seconds of the fastest registered matcher (median of 3 runs each).
-double CheapestMatcherSeconds() {
-  static const double s = [] {
-    const Case& c = Tsukuba();
-    double best = 1e30;
-    std::string name;
-    for (const std::string& m : thirdeye::MatcherRegistry::Global().Names()) {
-      auto matcher = thirdeye::MatcherRegistry::Global().Create(m, {});
-      const double t = MedianCpuSeconds(
-          [&] {
-            matcher->Match(
-                {c.frame.left, c.frame.right, c.frame.min_disparity, c.frame.max_disparity});
-          },
-          3);
-      if (t < best) best = t, name = m;
-    }
-    std::fprintf(stderr, "cheapest matcher on tsukuba: %s, %.4f CPU-s\n", name.c_str(), best);
-    return best;
-  }();
-  return s;
+// The CPU seconds of the fastest registered matcher (median of 3 runs each).
+double CheapestMatcherSeconds(const thirdeye::TripletFrame& f, const std::string& scene) {
+  thirdeye::ThreadLimit one(1);
+  double best = 1e30;
+  std::string name;
+  for (const std::string& m : thirdeye::MatcherRegistry::Global().Names()) {
+    auto matcher = thirdeye::MatcherRegistry::Global().Create(m, {});
+    const double t = MedianCpuSeconds(
+        [&] {
+          matcher->Match({f.left, f.right, f.min_disparity, f.max_disparity});
+        },
+        3);
+    if (t < best) best = t, name = m;
+  }
+  std::fprintf(stderr, "cheapest matcher on %s: %s, %.4f CPU-s\n", scene.c_str(), name.c_str(),
+               best);
+  return best;
 }
 
-void RunMetric(benchmark::State& state, const thirdeye::PredictionErrorOptions& o) {
-  const Case& c = Tsukuba();
+const Case& Scene(const std::string& scene) {
+  static std::map<std::string, Case> cases;
+  if (auto it = cases.find(scene); it != cases.end()) return it->second;
+  Case out;
+  const char* root = std::getenv("THIRDEYE_DATA");
+  const std::string mb = std::string(root ? root : "../shared/data") + "/middlebury/";
+  try {
+    out.frame = scene == "tsukuba"
+                    ? thirdeye::OpenTsukuba(mb + "2001/tsukuba", {3, 4, 5})->LoadFrame(0)
+                    : thirdeye::OpenBooks2005(mb + "2005-third/books")->LoadFrame(0);
+    out.disparity = out.frame.gt.disparity_left.clone();
+    thirdeye::FillHolesByBackground(out.disparity);
+    out.cheapest_seconds = CheapestMatcherSeconds(out.frame, scene);
+    out.ok = true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s not available (%s); set THIRDEYE_DATA\n", scene.c_str(), e.what());
+  }
+  return cases.emplace(scene, std::move(out)).first->second;
+}
+
+void RunMetric(benchmark::State& state, const std::string& scene,
+               const thirdeye::PredictionErrorOptions& o) {
+  const Case& c = Scene(scene);
   if (!c.ok) {
-    state.SkipWithError("tsukuba not found below THIRDEYE_DATA");
+    state.SkipWithError((scene + " not found below THIRDEYE_DATA").c_str());
     return;
   }
   thirdeye::ThreadLimit one(1);
-  const double cheapest = CheapestMatcherSeconds();
   double cpu = 0;
   int64_t n = 0;
   for (auto _ : state) {
@@ -102,18 +105,36 @@ void RunMetric(benchmark::State& state, const thirdeye::PredictionErrorOptions& 
   }
   const double mpx = c.frame.left.total() / 1e6;
   state.counters["ms_per_mpx"] = 1e3 * (cpu / n) / mpx;
-  state.counters["cheapest_matcher_ms_per_mpx"] = 1e3 * cheapest / mpx;
-  state.counters["ratio_vs_cheapest_matcher"] = (cpu / n) / cheapest;
+  state.counters["cheapest_matcher_ms_per_mpx"] = 1e3 * c.cheapest_seconds / mpx;
+  state.counters["ratio_vs_cheapest_matcher"] = (cpu / n) / c.cheapest_seconds;
 }
 
-void BM_PredictionError_Default(benchmark::State& s) { RunMetric(s, {}); }
-void BM_PredictionError_PaperExact(benchmark::State& s) {
-  RunMetric(s, thirdeye::PredictionErrorOptions::PaperExact());
+thirdeye::PredictionErrorOptions Variant(const std::string& name) {
+  thirdeye::PredictionErrorOptions o;
+  if (name == "paper_exact") return thirdeye::PredictionErrorOptions::PaperExact();
+  // The default's parts, to show where its time goes.
+  if (name == "census_only" || name == "census_informative") o.search_radius = 0;
+  if (name == "census_only" || name == "census_search") o.informative = false;
+  return o;
 }
 
-BENCHMARK(BM_PredictionError_Default)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PredictionError_PaperExact)->Unit(benchmark::kMillisecond);
+void BM_PredictionError(benchmark::State& s, const std::string& scene, const std::string& variant) {
+  RunMetric(s, scene, Variant(variant));
+}
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (const char* scene : {"tsukuba", "books"})
+    for (const char* variant :
+         {"default", "census_only", "census_informative", "census_search", "paper_exact"})
+      benchmark::RegisterBenchmark(
+          (std::string("BM_PredictionError/") + scene + "/" + variant).c_str(),
+          [scene, variant](benchmark::State& s) { BM_PredictionError(s, scene, variant); })
+          ->Unit(benchmark::kMillisecond);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -122,7 +122,7 @@ bool InsideForBilinear(double x, double y, int w, int h) {
   return x >= -eps && y >= -eps && x <= w - 1 + eps && y <= h - 1 + eps;
 }
 
-float Bilinear(const cv::Mat& img, double x, double y) {
+inline float Bilinear(const cv::Mat& img, double x, double y) {
   const int w = img.cols, h = img.rows;
   x = std::clamp(x, 0.0, double(w - 1));
   y = std::clamp(y, 0.0, double(h - 1));
@@ -130,9 +130,12 @@ float Bilinear(const cv::Mat& img, double x, double y) {
   const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
   const double fx = x - x0, fy = y - y0;
   const float* r0 = img.ptr<float>(y0);
+  const double along_row = (1 - fx) * r0[x0] + fx * r0[x1];
+  // On a whole row (every sample of collinear views) the second row's weight
+  // is 0, and with finite pixels the full formula gives this value exactly.
+  if (fy == 0) return static_cast<float>(along_row);
   const float* r1 = img.ptr<float>(y1);
-  return static_cast<float>((1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) +
-                            fy * ((1 - fx) * r1[x0] + fx * r1[x1]));
+  return static_cast<float>((1 - fy) * along_row + fy * ((1 - fx) * r1[x0] + fx * r1[x1]));
 }
 
 // Renders the reference pixels into the third view as a triangle mesh (two
@@ -325,11 +328,13 @@ std::vector<uint64_t> NeighbourBits(const cv::Mat& img, int r, Test test) {
       for (int dx = -r; dx <= r; ++dx) {
         if (dx == 0 && dy == 0) continue;
         const int qy = y + dy;
-        const uint64_t bit = uint64_t{1} << j++;
+        const int shift = j++;
         if (qy < 0 || qy >= h) continue;
-        const float* q = img.ptr<float>(qy);
+        const float* q = img.ptr<float>(qy) + dx;
         const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
-        for (int x = x0; x < x1; ++x) o[x] |= test(q[x + dx], c[x]) ? bit : 0;
+        // Branch-free, so that the compiler vectorises it (this loop is most
+        // of the census comparison's time).
+        for (int x = x0; x < x1; ++x) o[x] |= static_cast<uint64_t>(test(q[x], c[x])) << shift;
       }
   });
   return out;
@@ -360,9 +365,11 @@ CensusWords TargetCensusWords(const std::vector<cv::Mat>& target, const Predicti
   return CensusPlanes(target, o.window / 2, o.census_deadband);
 }
 
+// With `centres`, only the pixels it marks are compared (the others are left
+// undefined), so a search step can skip the pixels already accepted.
 Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::Mat>& target,
                     const cv::Mat& centre_defined, const PredictionErrorOptions& o,
-                    const CensusWords& target_words = {}) {
+                    const CensusWords& target_words = {}, const cv::Mat* centres = nullptr) {
   const int w = centre_defined.cols, h = centre_defined.rows, r = o.window / 2,
             nc = int(pred_in.size());
   // `defined` says which pixels take part in windows; the centre itself must
@@ -395,7 +402,7 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   // Whether pixel (y, x) gets a comparison: its centre is defined and, under
   // require_full, its window too (else it is marked incomplete).
   auto compared = [&](int y, int x) {
-    if (!centre_defined.at<uchar>(y, x)) return false;
+    if (!centre_defined.at<uchar>(y, x) || (centres && !centres->at<uchar>(y, x))) return false;
     if (o.window_policy == WindowPolicy::kRequireFull && !complete(y, x)) {
       out.incomplete.at<uchar>(y, x) = 255;
       return false;
@@ -531,9 +538,11 @@ struct InverseWarp {
 };
 
 // With `zbuf`, pixels hidden in the third view are cleared from `counted`.
+// With `only`, the other pixels are left undefined (reason 0).
 InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Mat& disparity,
                                    const TripletGeometry& g, double delta, const Rendering* zbuf,
-                                   double visibility_tolerance, cv::Mat& counted) {
+                                   double visibility_tolerance, cv::Mat& counted,
+                                   const cv::Mat* only = nullptr) {
   const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows;
   InverseWarp out;
   for (size_t c = 0; c < thr.size(); ++c) out.pred.emplace_back(h, w, CV_32F, cv::Scalar(kNaN));
@@ -543,7 +552,9 @@ InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Ma
   ParallelFor(0, h, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     const float* d = disparity.ptr<float>(y);
+    const uchar* wanted = only ? only->ptr<uchar>(y) : nullptr;
     for (int x = 0; x < w; ++x) {
+      if (wanted && !wanted[x]) continue;
       if (!std::isfinite(d[x])) {
         out.why_undefined.at<uchar>(y, x) = 1;
         continue;
@@ -852,8 +863,6 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
   const std::vector<cv::Mat>* target = nullptr;
   cv::Mat defined, counted, why_undefined;  // why: 1 invalid disparity, 2 outside third
 
-  std::vector<std::vector<cv::Mat>> searched;  // predictions at the other search offsets
-  std::vector<cv::Mat> searched_defined;
   if (o.variant == WarpVariant::kInverse) {
     const int w = reference.cols, h = reference.rows;
     std::optional<Rendering> zbuf;
@@ -872,11 +881,6 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     pred = std::move(warp.pred);
     defined = warp.defined;
     why_undefined = warp.why_undefined;
-    for (const double delta : SearchOffsets(o.search_radius)) {
-      InverseWarp other = WarpThirdIntoReference(thr, disparity, g, delta, nullptr, 0, counted);
-      searched.push_back(std::move(other.pred));
-      searched_defined.push_back(other.defined);
-    }
     target = &ref;
     res.covered_fraction = 0;
   } else {
@@ -896,20 +900,35 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
       res.gain.push_back(a);
       res.offset.push_back(b);
       pred[c] = pred[c] * a + b;
-      for (auto& other : searched) other[c] = other[c] * a + b;
     }
   }
 
   const CensusWords target_words =
       target == &ref && !ref_words.empty() ? ref_words : TargetCensusWords(*target, o);
   Comparisons cmp = Compare(pred, *target, defined, o, target_words);
-  // The search: accurate at any offset; the comparison value is the best one.
-  for (size_t i = 0; i < searched.size(); ++i) {
-    const Comparisons other = Compare(searched[i], *target, searched_defined[i], o, target_words);
-    cv::bitwise_or(cmp.accurate, other.accurate, cmp.accurate);
-    cv::Mat better = other.value < cmp.value;  // false where either is NaN
-    other.value.copyTo(cmp.value,
-                       better | ((cmp.value != cmp.value) & (other.value == other.value)));
+  // The search: a counted pixel is accurate when some offset predicts it.
+  // Offsets are tried nearest first, each only at the counted pixels no
+  // nearer offset accepted (warping just their windows), so the search costs
+  // in proportion to the pixels still open. The comparison value is the best
+  // over the offsets tried at that pixel.
+  if (o.variant == WarpVariant::kInverse) {
+    cv::Mat open = counted & ~cmp.accurate;
+    const int side = 2 * (o.window / 2) + 1;
+    const cv::Mat window_shape = cv::getStructuringElement(cv::MORPH_RECT, {side, side});
+    for (const double delta : SearchOffsets(o.search_radius)) {
+      if (cv::countNonZero(open) == 0) break;
+      cv::Mat needed;  // the open pixels' windows
+      cv::dilate(open, needed, window_shape);
+      InverseWarp other =
+          WarpThirdIntoReference(thr, disparity, g, delta, nullptr, 0, counted, &needed);
+      for (int c = 0; c < nc && !res.gain.empty(); ++c)
+        other.pred[c] = other.pred[c] * res.gain[c] + res.offset[c];
+      const Comparisons at = Compare(other.pred, *target, other.defined, o, target_words, &open);
+      cv::bitwise_or(cmp.accurate, at.accurate, cmp.accurate);
+      cv::Mat better = at.value < cmp.value;  // false where either is NaN
+      at.value.copyTo(cmp.value, better | ((cmp.value != cmp.value) & (at.value == at.value)));
+      open &= ~at.accurate;
+    }
   }
 
   double sum_value = 0, sum_sq = 0;

@@ -149,6 +149,8 @@ struct PredictionErrorResult {
   int64_t uninformative = 0;
   // Mean of the comparison value over the counted pixels that have one
   // (error for sad/gain_sad, 1 - zncc for zncc, bit fraction for census).
+  // With a search, a pixel's value is taken at disparity + 0 where that is
+  // accurate, else the best over the offsets tried before one accepted it.
   double mean_error = 0;
   // Forward warping: RMS intensity error over the covered third-view pixels and
   // the covered fraction of the counted third-view pixels. Inverse warping:
