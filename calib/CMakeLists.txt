@@ -1,6 +1,6 @@
 thirdeye_add_library(calib
   SOURCES board.cc bootstrap.cc calibrate.cc compare.cc detect.cc model_selection.cc
-          observations.cc rectify.cc report.cc sources.cc uncertainty.cc
+          observations.cc rectify.cc report.cc sources.cc third_covariance.cc uncertainty.cc
   DEPS thirdeye_core thirdeye_io Ceres::ceres ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 thirdeye_add_test(calib_test

@@ -1,6 +1,7 @@
 // Camera rigs and the rectified triplet geometry the prediction error needs.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,10 +44,27 @@ struct TripletGeometry {
   std::string Check() const;
 };
 
+// The uncertainty of where the third camera puts a point, when the rig came
+// from `thirdeye calibrate`: the covariance of the third camera's parameters
+// [fx fy cx cy, distortion (its model's count), rotation (3, rad: a small
+// rotation on the left of third_from_left), translation (3, m) of
+// third_from_left]. The pose is relative to the left camera, so it is the
+// same for the raw and the rectified left frame (rectification only rotates
+// the left camera about its centre).
+struct ThirdCameraCovariance {
+  Eigen::MatrixXd matrix;
+  // What the magnitudes come from: "covariance" (the solver's), or
+  // "bootstrap" (the covariance's correlations with each parameter's sigma
+  // raised to the frame bootstrap's spread where that is larger).
+  std::string source = "covariance";
+};
+
 struct Rig {
   std::vector<RigCamera> cameras;
   // The rectified pair and third camera, present once the rig was rectified.
   std::optional<TripletGeometry> triplet;
+  // With the triplet, when the rig came from `thirdeye calibrate`.
+  std::optional<ThirdCameraCovariance> third_covariance;
   // Names of the cameras forming the triplet (left, right, third).
   std::string left_name = "left", right_name = "right", third_name = "third";
 

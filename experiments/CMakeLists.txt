@@ -13,7 +13,7 @@ if(TARGET thirdeye_renderer)
 endif()
 thirdeye_add_library(experiments
   SOURCES config.cc plan.cc job.cc runner.cc report.cc report_parts.cc
-    report_validation.cc report_disagreement.cc cost_model.cc
+    report_validation.cc report_disagreement.cc cost_model.cc calibration.cc
   DEPS ${EXPERIMENT_DEPS})
 add_dependencies(thirdeye_experiments thirdeye_version_info)
 target_include_directories(thirdeye_experiments PRIVATE ${CMAKE_BINARY_DIR}/generated)

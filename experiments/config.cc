@@ -289,6 +289,14 @@ EvaluationSpec ParseEvaluation(const ConfigMap& root) {
   spec.decisive_gap = e->GetDouble("decisive_gap", spec.decisive_gap);
   if (!(spec.decisive_gap >= 0 && std::isfinite(spec.decisive_gap)))
     e->Fail("decisive_gap", "must be a number of points >= 0");
+  if (auto cs = e->GetOptionalMap("calibration_spread")) {
+    spec.calibration_samples = static_cast<int>(cs->GetInt("samples", spec.calibration_samples));
+    if (spec.calibration_samples != 0 &&
+        (spec.calibration_samples < 2 || spec.calibration_samples > 1000))
+      cs->Fail("samples", "must be 0 (off) or 2..1000");
+    spec.calibration_seed = static_cast<uint64_t>(cs->GetInt("seed", 1));
+    cs->RejectUnknownKeys();
+  }
   e->RejectUnknownKeys();
   return spec;
 }

@@ -74,6 +74,12 @@ struct EvaluationSpec {
   MapsScored maps = MapsScored::kFilled;
   // Ground-truth decisive pairs differ by at least this many points of bad1.
   double decisive_gap = 5.0;
+  // N(t) +- calibration (eval/calibration_spread.h) for the cases whose rig
+  // carries the third camera's covariance (`thirdeye calibrate`): the primary
+  // prediction error re-evaluated with this many rigs drawn from it (0 = off),
+  // the draws seeded by calibration_seed.
+  int calibration_samples = 16;
+  uint64_t calibration_seed = 1;
 };
 
 struct RunnerSpec {

@@ -17,6 +17,7 @@
 #include "eval/json.h"
 #include "eval/maps.h"
 #include "eval/prediction_error.h"
+#include "experiments/calibration.h"
 #include "experiments/plan.h"
 #include "io/image_io.h"
 #include "io/middlebury.h"
@@ -226,6 +227,7 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
         ComputePredictionError(frame.left, frame.third, scored, frame.geometry, primary);
     nlohmann::json pe_json = ToJson(pe);
     record["prediction_error"] = pe_json;
+    record["calibration_spread"] = ScoreCalibrationSpread(job, evaluation, frame, scored, primary);
     nlohmann::json variants = nlohmann::json::object();
     for (const auto& [name, values] : evaluation.at("variants").items())
       variants[name] = ToJson(ComputePredictionError(frame.left, frame.third, scored,

@@ -154,6 +154,19 @@ void AddFrames(const ExperimentConfig& config, size_t case_index, std::vector<Pl
 
 }  // namespace
 
+namespace {
+
+// Only a triplet directory's rig can carry a calibration covariance, so only
+// its jobs' numbers depend on the spread's settings (and other keys stay as
+// they were before the spread existed).
+std::string CalibrationSpreadKey(const EvaluationSpec& e, const nlohmann::json& locator) {
+  if (locator.value("type", "") != "triplet_dir") return "";
+  return "\ncalibration_spread samples=" + std::to_string(e.calibration_samples) +
+         " seed=" + std::to_string(e.calibration_seed);
+}
+
+}  // namespace
+
 Plan MakePlan(const ExperimentConfig& config) {
   Plan plan;
   plan.config = config;
@@ -184,7 +197,8 @@ Plan MakePlan(const ExperimentConfig& config) {
       job.matcher = m;
       job.key = HashHex("record v" + std::to_string(kRecordVersion) + "\nframe " + frame.key +
                         "\nmatcher " + entry.name + " " +
-                        registry.Params(entry.name, entry.params).ToString() + "\n" + evaluation);
+                        registry.Params(entry.name, entry.params).ToString() + "\n" + evaluation +
+                        CalibrationSpreadKey(config.evaluation, frame.locator));
       all_keys += job.id + " " + job.key + "\n";
       plan.jobs.push_back(std::move(job));
     }
@@ -239,7 +253,10 @@ nlohmann::json Plan::ToJson() const {
   j["evaluation"] = {{"prediction_error", config.evaluation.prediction_error},
                      {"variants", variants},
                      {"maps", ToString(config.evaluation.maps)},
-                     {"decisive_gap", config.evaluation.decisive_gap}};
+                     {"decisive_gap", config.evaluation.decisive_gap},
+                     {"calibration_spread",
+                      {{"samples", config.evaluation.calibration_samples},
+                       {"seed", config.evaluation.calibration_seed}}}};
   j["outputs"] = {{"disparities", config.outputs.disparities},
                   {"example_frames", config.outputs.example_frames},
                   {"plots", config.outputs.plots}};

@@ -16,6 +16,7 @@
 #include "eval/json.h"
 #include "eval/statistics.h"
 #include "eval/validation.h"
+#include "experiments/calibration.h"
 #include "experiments/job.h"
 #include "experiments/plan.h"
 #include "experiments/report_disagreement.h"
@@ -124,6 +125,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   bool any_gt = false;
   std::set<std::string> gt_cases;
   std::map<std::string, report::DisagreementTotals> disagreement;  // by case
+  report::CalibrationSpreads calibration;
   for (const auto& job : plan.at("jobs")) {
     ++summary.jobs;
     nlohmann::json record;
@@ -154,6 +156,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       for (const auto& v : variant_names)
         s.variants[v][fi] = JsonNumber(record.at("variants").at(v), "accurate_percent");
       report::AddDisagreement(record, disagreement[c]);
+      calibration.Add(record, c, m, fi);
       s.match_seconds.push_back(JsonNumber(record, "match_seconds"));
       s.cpu_seconds.push_back(JsonNumber(record, "cpu_seconds"));
       s.peak_rss_mb.push_back(JsonNumber(record, "peak_rss_mb"));
@@ -181,12 +184,14 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   // ---- Table 1: m_N and sigma^2 per case, best marked, tests against the best.
   nlohmann::json table1_json = nlohmann::json::array();
   std::string table1_csv =
-      "case,lighting,matcher,m_N,var_N,frames,ci_lower,ci_upper,rank,best,p_vs_best\n";
+      "case,lighting,matcher,m_N,var_N,frames,ci_lower,ci_upper,rank,best,p_vs_best" +
+      std::string(calibration.Any() ? ",calib_std" : "") + "\n";
   Table t1;
   t1.header = {"matcher"};
   for (size_t c = 0; c < cases.size(); ++c) {
     t1.header.push_back(cases[c] + " m_N");
     t1.header.push_back("σ²");
+    if (calibration.Has(cases[c])) t1.header.push_back("± calib");
   }
   t1.header.push_back("mean m_N");
   t1.header.push_back("mean rank");
@@ -236,12 +241,19 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       t1.rows[m].push_back(values.empty() ? "" : Fmt(sum.variance));
       t1.bold[m].push_back(is_best);
       t1.bold[m].push_back(false);
-      table1_csv += CsvField(cases[c]) + "," + CsvField(lightings[c]) + "," +
-                    CsvField(matchers[m]) + "," + (values.empty() ? "" : Fmt(sum.mean, 4)) + "," +
-                    (values.empty() ? "" : Fmt(sum.variance, 4)) + "," +
-                    std::to_string(values.size()) + "," + Fmt(ci.lower, 4) + "," +
-                    Fmt(ci.upper, 4) + "," + Fmt(ranks[m], 1) + "," + (is_best ? "1" : "0") + "," +
-                    Fmt(p, 4) + "\n";
+      if (calibration.Has(cases[c])) {
+        t1.rows[m].push_back(calibration.Cell(cases[c], matchers[m]));
+        t1.bold[m].push_back(false);
+      }
+      table1_csv +=
+          CsvField(cases[c]) + "," + CsvField(lightings[c]) + "," + CsvField(matchers[m]) + "," +
+          (values.empty() ? "" : Fmt(sum.mean, 4)) + "," +
+          (values.empty() ? "" : Fmt(sum.variance, 4)) + "," + std::to_string(values.size()) + "," +
+          Fmt(ci.lower, 4) + "," + Fmt(ci.upper, 4) + "," + Fmt(ranks[m], 1) + "," +
+          (is_best ? "1" : "0") + "," + Fmt(p, 4) +
+          (calibration.Any() ? "," + Fmt(calibration.Summarize(cases[c], matchers[m]).stddev, 4)
+                             : "") +
+          "\n";
       table1_json.push_back({{"case", cases[c]},
                              {"matcher", matchers[m]},
                              {"m_N", OrNull(values.empty() ? kNaN : sum.mean)},
@@ -277,7 +289,11 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       "study's eq. 2-3). Bold: best per case and overall. '*': some frames failed (see "
       "failures.md). table1.csv adds 95 % bootstrap intervals and the two-sided Wilcoxon "
       "signed-rank p against the case's best over paired frames (" +
-      std::to_string(significant_pairs) + " pairs below 0.05).\n";
+      std::to_string(significant_pairs) + " pairs below 0.05)." +
+      (calibration.Any() ? " ± calib: how much m_N moves over rigs drawn from the calibration's "
+                           "uncertainty of the third camera (std; calibration.md)."
+                         : "") +
+      "\n";
 
   // ---- Ground truth and the validation of the metric.
   Table gt;
@@ -386,6 +402,10 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       "# " + experiment + ": Table 1\n\n" + status_line + "\n" + t1.Markdown() + "\n" + table1_note;
   WriteText(out / "table1.md", md);
   WriteText(out / "table1.csv", table1_csv);
+  if (calibration.Any()) {
+    WriteText(out / "calibration.md", calibration.Markdown(experiment, cases, matchers));
+    WriteText(out / "calibration.csv", calibration.Csv(cases, matchers));
+  }
   {
     std::string tex = "% thirdeye report: " + experiment + " (generated)\n\\begin{tabular}{l";
     for (size_t i = 1; i < t1.header.size(); ++i) tex += "r";

@@ -23,6 +23,29 @@ int GetImageSize(const ConfigMap& m, const std::string& key) {
   return static_cast<int>(std::max<int64_t>(v, -1));
 }
 
+ThirdCameraCovariance ParseThirdCovariance(const ConfigMap& m, const Camera& third) {
+  ThirdCameraCovariance c;
+  c.source = m.GetString("source", c.source);
+  if (c.source != "covariance" && c.source != "bootstrap")
+    m.Fail("source", "expected covariance or bootstrap, got '" + c.source + "'");
+  const int64_t n = m.GetInt("size");
+  const int64_t expected = 10 + NumDistortionParams(third.model);
+  if (n != expected)
+    m.Fail("size", "the third camera (" + DistortionModelName(third.model) + ") has " +
+                       std::to_string(expected) + " parameters, not " + std::to_string(n));
+  const auto v = m.GetDoubles("matrix", static_cast<int>(n * n));
+  c.matrix.resize(n, n);
+  for (int64_t i = 0; i < n * n; ++i) c.matrix(i / n, i % n) = v[i];
+  if (!c.matrix.allFinite()) m.Fail("matrix", "the covariance holds non-finite numbers");
+  if ((c.matrix - c.matrix.transpose()).cwiseAbs().maxCoeff() >
+      1e-9 * (1e-300 + c.matrix.cwiseAbs().maxCoeff()))
+    m.Fail("matrix", "the covariance is not symmetric");
+  for (int64_t i = 0; i < n; ++i)
+    if (c.matrix(i, i) < 0) m.Fail("matrix", "the covariance has a negative variance");
+  m.RejectUnknownKeys();
+  return c;
+}
+
 }  // namespace
 
 Camera ParseCamera(const ConfigMap& m, bool allow_distortion) {
@@ -98,6 +121,9 @@ Rig ParseRig(const ConfigMap& root) {
     if (g.baseline <= 0) tm->Fail("baseline_m", "baseline must be positive");
     g.third = ParseCamera(tm->GetMap("third"));
     g.third_from_left = ParseRigid3d(tm->GetMap("third_from_left"));
+    if (auto cm = tm->GetOptionalMap("third_covariance")) {
+      rig.third_covariance = ParseThirdCovariance(*cm, g.third);
+    }
     tm->RejectUnknownKeys();
     rig.triplet = g;
   }
@@ -169,6 +195,16 @@ std::string RigToYaml(const Rig& rig) {
     out << YAML::EndMap;
     out << YAML::Key << "third_from_left" << YAML::Value;
     EmitPose(out, g.third_from_left);
+    if (rig.third_covariance) {
+      const Eigen::MatrixXd& m = rig.third_covariance->matrix;
+      out << YAML::Key << "third_covariance" << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "source" << YAML::Value << rig.third_covariance->source;
+      out << YAML::Key << "size" << YAML::Value << m.rows();
+      out << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int i = 0; i < m.rows(); ++i)
+        for (int j = 0; j < m.cols(); ++j) out << m(i, j);
+      out << YAML::EndSeq << YAML::EndMap;
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

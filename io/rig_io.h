@@ -17,6 +17,10 @@
 //     baseline_m: 0.12
 //     third: {width, height, fx, fy, cx, cy, distortion_model, distortion}
 //     third_from_left: {R: [...], t: [...]}
+//     third_covariance:            # optional (thirdeye calibrate): core/rig.h
+//       source: covariance         # covariance | bootstrap
+//       size: 15                   # 10 + the third camera's distortion count
+//       matrix: [size x size numbers, row-major]
 #pragma once
 
 #include <string>

@@ -7,7 +7,7 @@ find_package(tinyobjloader QUIET)
 
 set(THIRDEYE_RENDERER_SOURCES
   calibration_captures.cc color.cc config.cc flicker.cc ground_truth.cc integrator.cc raytracer.cc
-  render.cc scene.cc sensor.cc texture.cc validate.cc)
+  raw_captures.cc render.cc scene.cc sensor.cc texture.cc validate.cc)
 thirdeye_add_library(renderer
   SOURCES ${THIRDEYE_RENDERER_SOURCES}
   DEPS thirdeye_core thirdeye_io embree TBB::tbb)

@@ -21,6 +21,7 @@
 #include "calib/rectify.h"
 #include "calib/report.h"
 #include "calib/sources.h"
+#include "calib/third_covariance.h"
 #include "calib/uncertainty.h"
 #include "commands/commands.h"
 #include "core/error.h"
@@ -243,6 +244,19 @@ void AddCalibrateCommand(CLI::App& app) {
     if (!names.empty()) {
       AddTriplet(rig, names[0], names[1], names[2], o->alpha);
       extras.triplet = rig.triplet;
+      if (result.covariance_ok) {
+        // What the prediction error's calibration spread samples from
+        // (docs/calibration.md): with a bootstrap, the sigmas rig.yaml states.
+        std::vector<std::vector<double>> used;
+        for (const RigCamera& rc : rig.cameras) used.push_back(rc.stddev);
+        rig.third_covariance = ThirdCovarianceRelativeToLeft(result, result.CameraIndex(names[0]),
+                                                             result.CameraIndex(names[2]),
+                                                             o->bootstrap > 0 ? &used : nullptr);
+        spdlog::info("calibrate: third camera covariance for the prediction error from the {}",
+                     rig.third_covariance->source == "bootstrap"
+                         ? "covariance with sigmas raised to the bootstrap spread"
+                         : "solver's covariance");
+      }
       extras.third_from = names[0];
       extras.third_to = names[2];
     } else {

@@ -7,16 +7,21 @@
 #include <string>
 #include <vector>
 
+#ifdef THIRDEYE_HAVE_CALIB
+#include "calib/rectify.h"
+#endif
 #include "commands/commands.h"
 #include "core/log.h"
+#include "io/rig_io.h"
 #include "renderer/calibration_captures.h"
 #include "renderer/config.h"
+#include "renderer/raw_captures.h"
 
 namespace thirdeye::app {
 
 void AddRenderCommand(CLI::App& app) {
   struct Options {
-    std::string config, out;
+    std::string config, out, raw_rig;
     int frames = -1;
     std::vector<std::string> sets;
   };
@@ -32,6 +37,11 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--frames", o->frames,
                   "frames (or calibration captures) to render; default: the config's count")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--raw-rig", o->raw_rig,
+                  "render the scene with this rig's cameras left, right and third as they are "
+                  "(distorted, not rectified) into OUT/<camera>/NNNNNN.png, for thirdeye rectify; "
+                  "OUT/rig_true.yaml gets the rig with its triplet")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "override a config key, e.g. --set rig.width=400 (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
@@ -43,6 +53,19 @@ void AddRenderCommand(CLI::App& app) {
       return;
     }
     const render::RenderConfig config = render::ParseRenderConfig(root);
+    if (!o->raw_rig.empty()) {
+      Rig rig = ReadRig(o->raw_rig);
+      render::RenderRawCaptures(config, rig, o->out, o->frames);
+#ifdef THIRDEYE_HAVE_CALIB
+      // The true rig, rectified as thirdeye calibrate would rectify it.
+      calib::AddTriplet(rig, "left", "right", "third");
+#endif
+      rig.third_covariance.reset();
+      WriteRig(o->out + "/rig_true.yaml", rig);
+      spdlog::info("render: raw captures and rig_true.yaml in {}", o->out);
+      ExitCode() = 0;
+      return;
+    }
     const auto stats = render::RenderSequence(config, o->out, o->frames);
     double seconds = 0;
     int64_t rays = 0;
