@@ -22,3 +22,9 @@ if(TARGET thirdeye_matchers)
     target_compile_definitions(determinism_test PRIVATE THIRDEYE_HAVE_RENDERER)
   endif()
 endif()
+# The tutorial's chain (docs/tutorial-own-rig.md) on small renders.
+if(TARGET thirdeye_experiments AND TARGET thirdeye_renderer AND TARGET thirdeye_calib)
+  add_test(NAME tutorial_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tutorial_test.sh $<TARGET_FILE:thirdeye>
+                   ${CMAKE_SOURCE_DIR})
+endif()
