@@ -12,7 +12,8 @@ rm -rf "$dest"
 mkdir -p "$dest"
 for item in plan.json jobs runs plots examples index.html summary.json frames.csv timing.csv \
             failures.md table1.md table1.csv table1.tex ground_truth.md ground_truth.csv \
-            validation.md validation.csv variants.md variants.csv disagreement.md disagreement.csv; do
+            validation.md validation.csv variants.md variants.csv disagreement.md disagreement.csv \
+            calibration.md calibration.csv; do
   [ -e "$src/$item" ] && cp -r "$src/$item" "$dest/"
 done
 # Committed records name no machine: paths under the data root become relative
