@@ -4,7 +4,7 @@ thirdeye_add_library(calib
   DEPS thirdeye_core thirdeye_io Ceres::ceres ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 thirdeye_add_test(calib_test
-  SOURCES calibrate_test.cc checks_test.cc detect_test.cc real_data_test.cc
+  SOURCES calibrate_test.cc checks_test.cc detect_test.cc real_data_test.cc third_covariance_test.cc
   DEPS thirdeye_calib)
 
 # Calibration of the renderer's captures (the renderer module is added after

@@ -51,6 +51,34 @@ TEST(RigIo, RoundTripIsExact) {
   EXPECT_NEAR(*back.triplet->CollinearFactor(), 2.0, 1e-12);
 }
 
+TEST(RigIo, ThirdCovarianceRoundTripsAndIsChecked) {
+  Rig rig = ExampleRig();
+  const int n = 10;  // the collinear triplet's third camera has no distortion
+  ThirdCameraCovariance c;
+  c.source = "bootstrap";
+  c.matrix = Eigen::MatrixXd::Identity(n, n) * 1e-6;
+  c.matrix(0, 1) = c.matrix(1, 0) = 3.25e-7;
+  rig.third_covariance = c;
+  const std::string text = RigToYaml(rig);
+  const Rig back = ParseRig(ConfigMap::LoadString(text, "rig.yaml"));
+  ASSERT_TRUE(back.third_covariance.has_value());
+  EXPECT_EQ(back.third_covariance->source, "bootstrap");
+  EXPECT_EQ(back.third_covariance->matrix, c.matrix);
+  // Without the key (older files) there is none.
+  EXPECT_FALSE(
+      ParseRig(ConfigMap::LoadString(RigToYaml(ExampleRig()), "rig.yaml")).third_covariance);
+  // A size that does not fit the third camera's model is an error naming the key.
+  std::string bad = text;
+  bad.replace(bad.find("size: 10"), 8, "size: 15");
+  try {
+    ParseRig(ConfigMap::LoadString(bad, "rig.yaml"));
+    FAIL() << "accepted a covariance of the wrong size";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("triplet.third_covariance.size"), std::string::npos)
+        << e.what();
+  }
+}
+
 std::string ErrorOfRig(const std::string& text) {
   try {
     ParseRig(ConfigMap::LoadString(text, "rig.yaml"));
