@@ -693,6 +693,8 @@ std::string PredictionErrorOptions::Check() const {
     why << "census_max_fraction must lie in [0, 1] (got " << census_max_fraction << ")";
   else if (!(std::isfinite(census_deadband) && census_deadband >= 0))
     why << "census_deadband must be finite and >= 0 (got " << census_deadband << ")";
+  else if (!(std::isfinite(informative_deadband) && informative_deadband >= 0))
+    why << "informative_deadband must be finite and >= 0 (got " << informative_deadband << ")";
   else if (border < 0)
     why << "border must be >= 0 (got " << border << ")";
   else if (pixel_set == PixelSet::kMask && (mask.empty() || mask.type() != CV_8UC1))
@@ -759,6 +761,10 @@ std::vector<ParamSpec> PredictionErrorOptions::Specs() {
                       "informative_error px"),
       ParamSpec::Double("informative_error", d.informative_error,
                         "informative: the disparity error (px) the texture must reveal", 0, 1e6),
+      ParamSpec::Double("informative_deadband", d.informative_deadband,
+                        "informative, census: the test's census dead band (0..255), so that "
+                        "noise alone does not make a flat window informative",
+                        0, 255),
   };
 }
 
@@ -782,6 +788,7 @@ PredictionErrorOptions PredictionErrorOptions::FromParams(const ParamSet& p) {
   o.search_radius = p.GetDouble("search_radius");
   o.informative = p.GetBool("informative");
   o.informative_error = p.GetDouble("informative_error");
+  o.informative_deadband = p.GetDouble("informative_deadband");
   if (auto why = o.Check(); !why.empty()) throw InputError("prediction error options: " + why);
   return o;
 }
@@ -812,6 +819,7 @@ ParamSet PredictionErrorOptions::ToParams() const {
   p.Set("search_radius", num(search_radius));
   p.Set("informative", informative ? "true" : "false");
   p.Set("informative_error", num(informative_error));
+  p.Set("informative_deadband", num(informative_deadband));
   return p;
 }
 
@@ -871,8 +879,11 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     counted = o.pixel_set == PixelSet::kMask ? (o.mask != 0) : cv::Mat(h, w, CV_8U, 255);
     cv::bitwise_and(counted, BorderMask(w, h, o.border), counted);
     if (o.informative) {
-      const cv::Mat informative =
-          InformativeMask(ref, g, o.informative_error - o.search_radius, o, ref_words);
+      PredictionErrorOptions test = o;
+      test.census_deadband = o.informative_deadband;
+      const cv::Mat informative = InformativeMask(
+          ref, g, o.informative_error - o.search_radius, test,
+          test.census_deadband == o.census_deadband ? ref_words : TargetCensusWords(ref, test));
       res.uninformative = cv::countNonZero(cv::Mat(counted & ~informative));
       cv::bitwise_and(counted, informative, counted);
     }

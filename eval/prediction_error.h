@@ -110,6 +110,11 @@ struct PredictionErrorOptions {
   // the third view, so a verdict there says nothing about the map.
   bool informative = true;
   double informative_error = 2.5;
+  // informative, census: the informative test's own census dead band (grey
+  // levels). Sensor noise flips census bits of a flat window when it is
+  // compared with itself displaced, so without a dead band noise alone makes
+  // it "informative", and then it is rejected for noise in the third view.
+  double informative_deadband = 0;
   // Keep the synthesized view, error image and accuracy mask in the result.
   bool keep_images = false;
 
