@@ -63,3 +63,10 @@ if(TARGET thirdeye_eval AND TARGET thirdeye_matchers)
                         benchmark::benchmark thirdeye_warnings)
 endif()
 # --- end metric_bench ---
+# --- accuracy_bench (every matcher at its defaults on all shared real scenes with ground truth) ---
+if(TARGET thirdeye_matchers AND TARGET thirdeye_io AND TARGET thirdeye_eval)
+  add_executable(accuracy_bench accuracy_bench.cc)
+  target_link_libraries(accuracy_bench PRIVATE thirdeye_matchers thirdeye_io thirdeye_eval
+                        CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json thirdeye_warnings)
+endif()
+# --- end accuracy_bench ---
