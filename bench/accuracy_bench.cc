@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <fstream>
@@ -39,9 +40,11 @@
 #include <string>
 #include <vector>
 
+#include "core/disparity_ops.h"
 #include "core/log.h"
 #include "core/parallel.h"
 #include "eval/ground_truth.h"
+#include "io/image_io.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
 
@@ -115,7 +118,24 @@ nlohmann::json Scores(const thirdeye::RegionScores& r) {
 }
 
 // Runs one (run, scene) in this process and returns its record.
-nlohmann::json RunOne(const Run& run, const Scene& scene, const std::string& data, int threads) {
+// <dir>/<run>_<scene>_bad.png: white = bad (> 1 px after filling holes)
+// non-occluded pixel, grey = good non-occluded pixel, black = not counted.
+void DumpBadPixels(const std::string& dir, const Run& run, const Scene& scene, cv::Mat d,
+                   const thirdeye::TripletFrame& f, const thirdeye::EvaluationMasks& masks) {
+  thirdeye::FillHolesByBackground(d);
+  cv::Mat bad(d.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      if (masks.nonocc.at<uint8_t>(y, x))
+        bad.at<uint8_t>(y, x) =
+            std::abs(d.at<float>(y, x) - f.gt.disparity_left.at<float>(y, x)) <= 1 ? 96 : 255;
+  std::string name = scene.name;
+  std::replace(name.begin(), name.end(), '/', '-');
+  thirdeye::WriteImage(dir + "/" + run.label + "_" + name + "_bad.png", bad);
+}
+
+nlohmann::json RunOne(const Run& run, const Scene& scene, const std::string& data, int threads,
+                      const std::string& dump_dir) {
   thirdeye::ThreadLimit limit(threads);
   cv::setNumThreads(threads);
   const thirdeye::TripletFrame f = scene.open(data + "/" + scene.relative)->LoadFrame(0);
@@ -128,6 +148,7 @@ nlohmann::json RunOne(const Run& run, const Scene& scene, const std::string& dat
   const auto filled =
       thirdeye::ScoreAgainstGroundTruth(d, f.gt.disparity_left, masks, {.fill_holes = true});
   const auto raw = thirdeye::ScoreAgainstGroundTruth(d, f.gt.disparity_left, masks);
+  if (!dump_dir.empty()) DumpBadPixels(dump_dir, run, scene, d.clone(), f, masks);
   return {{"width", f.left.cols},
           {"height", f.left.rows},
           {"min_disparity", f.min_disparity},
@@ -141,8 +162,8 @@ nlohmann::json RunOne(const Run& run, const Scene& scene, const std::string& dat
 }
 
 // Forks, runs RunOne in the child, and adds the child's peak RSS.
-nlohmann::json RunInChild(const Run& run, const Scene& scene, const std::string& data,
-                          int threads) {
+nlohmann::json RunInChild(const Run& run, const Scene& scene, const std::string& data, int threads,
+                          const std::string& dump_dir) {
   int fd[2];
   if (pipe(fd) != 0) throw std::runtime_error("pipe failed");
   const pid_t pid = fork();
@@ -151,7 +172,7 @@ nlohmann::json RunInChild(const Run& run, const Scene& scene, const std::string&
     close(fd[0]);
     std::string text;
     try {
-      text = RunOne(run, scene, data, threads).dump();
+      text = RunOne(run, scene, data, threads, dump_dir).dump();
     } catch (const std::exception& e) {
       text = nlohmann::json{{"error", e.what()}}.dump();
     }
@@ -327,7 +348,7 @@ std::string Markdown(const nlohmann::json& report, const std::vector<std::string
 int main(int argc, char** argv) {
   CLI::App app{"Every matcher at its defaults on the shared real scenes with ground truth"};
   std::string data = "../shared/data", matchers_text = "all", scenes_text = "all";
-  std::string json_out, md_out;
+  std::string json_out, md_out, dump_dir;
   std::vector<std::string> sets;
   std::string log_level = "warn";
   int threads = 1;
@@ -342,6 +363,7 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "matcher.key=value override (the table then is not the defaults)");
   app.add_option("--json", json_out, "JSON report path");
   app.add_option("--md", md_out, "markdown table path");
+  app.add_option("--dump", dump_dir, "directory for <matcher>_<scene>_bad.png maps of bad pixels");
   CLI11_PARSE(app, argc, argv);
   thirdeye::SetLogLevel(log_level);
 
@@ -402,7 +424,7 @@ int main(int argc, char** argv) {
              "peak MiB", "density", "bad1 %");
   for (const Run& run : runs)
     for (const Scene* scene : scenes) {
-      nlohmann::json j = RunInChild(run, *scene, data, threads);
+      nlohmann::json j = RunInChild(run, *scene, data, threads, dump_dir);
       if (j.contains("error")) {
         std::cerr << run.label << " " << scene->name << ": " << j["error"].get<std::string>()
                   << "\n";

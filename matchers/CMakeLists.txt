@@ -13,5 +13,5 @@ thirdeye_add_library(matchers SOURCES ${MATCHER_SOURCES} DEPS ${MATCHER_DEPS}
                       PRIVATE_DEPS thirdeye_native)
 
 if(MATCHER_TESTS)
-  thirdeye_add_test(matchers_test SOURCES ${MATCHER_TESTS} DEPS thirdeye_matchers thirdeye_io)
+  thirdeye_add_test(matchers_test SOURCES ${MATCHER_TESTS} DEPS thirdeye_matchers thirdeye_io thirdeye_eval)
 endif()

@@ -4,14 +4,15 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "maxflow.h"  // Debian libmaxflow-dev (pkg-config maxflow)
 #include "core/error.h"
 #include "core/image.h"
 #include "core/log.h"
 #include "core/parallel.h"
 #include "matchers/registry.h"
+#include "maxflow.h"  // Debian libmaxflow-dev (pkg-config maxflow)
 
 namespace thirdeye {
 namespace {
@@ -23,6 +24,10 @@ namespace {
 int CostScale(const std::string& data_cost) { return data_cost == "l2" ? 4 : 16; }
 constexpr int kInfinity = std::numeric_limits<int>::max() / 8;
 constexpr int16_t kOccluded = -1;
+// Half-side of the same-label patch whose summed costs place the sub-pixel
+// parabola: 5x5 holds enough pixels on a labelled surface to make the costs
+// at d +- 1 differ, and stays inside most surfaces.
+constexpr int kSubpixelRadius = 2;
 
 using Graph = maxflow::Graph_III;
 
@@ -61,6 +66,37 @@ class KzProblem {
   double k() const { return static_cast<double>(k_) / scale_; }
   double lambda() const { return static_cast<double>(lambda_) / scale_; }
   const std::vector<int16_t>& labels() const { return labels_; }
+
+  // Sub-pixel offsets of the final labels, in (-0.5, 0.5): the vertex of the
+  // parabola through the data costs at d - 1, d, d + 1 summed over the pixels
+  // of the (2 r + 1)^2 window that carry the same label d (one surface, so
+  // the window does not straddle a depth edge). Pixel-wise Birchfield-Tomasi
+  // costs are flat near their minimum; the sum over a labelled patch is not.
+  // Offsets whose vertex falls outside the label's own half-pixel are left
+  // at 0, so rounding the result gives back the labelling.
+  void SubpixelOffsets(int r, cv::Mat& disparity) const {
+    ParallelFor(0, h_, [&](int64_t y) {
+      float* row = disparity.ptr<float>(static_cast<int>(y));
+      for (int x = 0; x < w_; ++x) {
+        const int d = labels_[static_cast<size_t>(y) * w_ + x];
+        if (d == kOccluded || d - 1 < dmin_ || d + 1 > dmax_) continue;
+        int64_t cm = 0, c0 = 0, cp = 0;
+        for (int qy = std::max(0, static_cast<int>(y) - r);
+             qy <= std::min(h_ - 1, static_cast<int>(y) + r); ++qy)
+          for (int qx = std::max(d + 1, x - r); qx <= std::min(w_ - 1, x + r); ++qx) {
+            const int q = qy * w_ + qx;
+            if (labels_[q] != d) continue;
+            cm += Data(q, d - 1);
+            c0 += Data(q, d);
+            cp += Data(q, d + 1);
+          }
+        const int64_t curvature = cm - 2 * c0 + cp;
+        if (curvature <= 0) continue;
+        const double offset = 0.5 * static_cast<double>(cm - cp) / static_cast<double>(curvature);
+        if (std::abs(offset) < 0.5) row[x] = static_cast<float>(d + offset);
+      }
+    });
+  }
 
   int64_t Energy(const std::vector<int16_t>& labels) const {
     // Rows are summed in parallel into per-row totals, then in order.
@@ -254,7 +290,12 @@ class KzProblem {
   // the interval spanned by the other image's half-pixel neighbours, the
   // smaller of the two, truncated, then L1 or L2; averaged over channels.
   void ComputeDataCosts(const MatchInput& in) {
-    const cv::Mat lf = ToFloat255(in.left), rf = ToFloat255(in.right);
+    cv::Mat lf = ToFloat255(in.left), rf = ToFloat255(in.right);
+    colour_channels_ = lf.channels();
+    if (o_.gradient_weight > 0) {
+      lf = WithGradient(lf, ToLumaFloat(in.left));
+      rf = WithGradient(rf, ToLumaFloat(in.right));
+    }
     const int ch = lf.channels();
     // Per image: value, interval min, interval max, all doubled to stay integer.
     auto Mid = [](int a, int b) { return (a + b) / 2; };  // exact: values are doubled
@@ -320,6 +361,23 @@ class KzProblem {
     });
   }
 
+  // `image` with one more channel: the horizontal derivative of `luma`
+  // (central difference) times gradient_weight, offset to mid-grey and
+  // clipped to 0..255. A derivative ignores an intensity offset between the
+  // views, which the pixel-wise intensity cost charges at every pixel.
+  cv::Mat WithGradient(const cv::Mat& image, const cv::Mat& luma) const {
+    cv::Mat gx;
+    cv::Sobel(luma, gx, CV_32F, 1, 0, 1, 0.5 * o_.gradient_weight, 128.0, cv::BORDER_REPLICATE);
+    cv::max(gx, 0.0, gx);
+    cv::min(gx, 255.0, gx);
+    std::vector<cv::Mat> planes;
+    cv::split(image, planes);
+    planes.push_back(gx);
+    cv::Mat out;
+    cv::merge(planes, out);
+    return out;
+  }
+
   // Intensity edges: a neighbour pair is "flat" when every channel differs by
   // less than the threshold.
   void ComputeEdgeFlags(const MatchInput&) {
@@ -332,7 +390,7 @@ class KzProblem {
         for (int x = 0; x < w_; ++x) {
           const int p = y * w_ + x;
           auto flat = [&](int q) {
-            for (int c = 0; c < channels_; ++c)
+            for (int c = 0; c < colour_channels_; ++c)
               if (std::abs(v[p * channels_ + c] - v[q * channels_ + c]) >= thr) return false;
             return true;
           };
@@ -377,7 +435,7 @@ class KzProblem {
 
   const GraphCutOptions& o_;
   const int scale_;
-  int w_ = 0, h_ = 0, dmin_ = 0, dmax_ = 0, nd_ = 0, channels_ = 1;
+  int w_ = 0, h_ = 0, dmin_ = 0, dmax_ = 0, nd_ = 0, channels_ = 1, colour_channels_ = 1;
   int k_ = 0, lambda_ = 0, lambda1_ = 0, lambda2_ = 0;
   std::vector<uint16_t> cost_;
   std::vector<int> left_, right_;
@@ -402,6 +460,8 @@ std::string GraphCutOptions::Check() const {
   if (data_cost != "l1" && data_cost != "l2")
     return "data_cost must be 'l1' or 'l2', got '" + data_cost + "'";
   if (!(cutoff > 0) || cutoff > 255) return "cutoff must be in (0, 255]";
+  if (!(gradient_weight >= 0) || gradient_weight > 100)
+    return "gradient_weight must be in [0, 100]";
   if (subpixel_neighbours != 2 && subpixel_neighbours != 4)
     return "subpixel_neighbours must be 2 or 4";
   if (occlusion_cost * CostScale(data_cost) > 30000 || smoothness * CostScale(data_cost) > 30000)
@@ -475,6 +535,7 @@ MatchResult GraphCutMatcher::Match(const MatchInput& in, GraphCutReport* report)
       if (d != kOccluded) row[x] = static_cast<float>(d);
     }
   }
+  if (options_.subpixel) problem.SubpixelOffsets(kSubpixelRadius, result.disparity);
   local.recomputed_energy = problem.Energy(labels);
   if (report) *report = std::move(local);
   return result;
@@ -513,6 +574,13 @@ void RegisterGraphCutMatchers(MatcherRegistry& registry) {
                      "neighbours spanning the Birchfield-Tomasi interval: 2 (horizontal) or 4 "
                      "(also vertical, as Kolmogorov's code)",
                      2, 4),
+      ParamSpec::Double("gradient_weight", d.gradient_weight,
+                        "weight of the horizontal luma derivative matched as one more channel "
+                        "(0 = intensities only: the faithful KZ2 energy)",
+                        0, 100),
+      ParamSpec::Bool("subpixel", d.subpixel,
+                      "sub-pixel offsets in (-0.5, 0.5) from the costs of same-label 5x5 "
+                      "patches; rounding gives back the labels"),
       ParamSpec::Bool("random_order", d.random_order,
                       "visit the moves in a seeded random order each sweep"),
       ParamSpec::Int("seed", d.seed, "seed of the move order", 0, 2147483647),
@@ -527,6 +595,8 @@ void RegisterGraphCutMatchers(MatcherRegistry& registry) {
     o.data_cost = p.GetString("data_cost");
     o.cutoff = p.GetDouble("cutoff");
     o.subpixel_neighbours = static_cast<int>(p.GetInt("subpixel_neighbours"));
+    o.gradient_weight = p.GetDouble("gradient_weight");
+    o.subpixel = p.GetBool("subpixel");
     o.random_order = p.GetBool("random_order");
     o.seed = static_cast<int>(p.GetInt("seed"));
     return std::make_unique<GraphCutMatcher>(o);

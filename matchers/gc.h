@@ -17,6 +17,11 @@
 // at the top right matches better at d = 0 than at its true 15 (2.7 points of
 // bad1), and moves started from the ground truth end as wrong (see
 // results/bench/global_bench.md).
+// Beyond KZ2 (the defaults): the data term also matches the horizontal luma
+// derivative (gradient_weight), which removes most of those wrong labels and
+// the failures on larger, slanted real scenes; gradient_weight = 0 restores
+// the faithful KZ2 energy. Optional sub-pixel offsets (subpixel) refine the
+// final labels without changing them.
 // Speed: an assignment whose data cost exceeds K by more than its four
 // smoothness penalties gets no node (no optimal move activates it), and an
 // expansion's energy is read from the cut rather than recounted.
@@ -52,7 +57,23 @@ struct GraphCutOptions {
   // below, as Kolmogorov's code described in IPOL 2014: tolerates small
   // vertical misalignment).
   int subpixel_neighbours = 4;
-  double cutoff = 30;        // truncation of the Birchfield-Tomasi distance
+  double cutoff = 30;  // truncation of the Birchfield-Tomasi distance
+  // Sub-pixel offsets after the moves (see SubpixelOffsets in gc.cc); the
+  // integer labelling is unchanged: rounding the output gives it back.
+  bool subpixel = false;
+  // Weight of one more matched channel: the horizontal derivative of luma
+  // (central difference) times this, offset to 128 and clipped to 0..255,
+  // so derivatives from about 128 / weight grey levels on saturate. Its
+  // Birchfield-Tomasi distance is averaged with the colour channels'. 0 =
+  // intensities only: with the other defaults, the faithful KZ2 energy of
+  // the study (Kolmogorov's code). Intensities alone charge every pixel for
+  // a brightness difference between the views and leave slanted, weakly
+  // textured surfaces (Books' pages and floor, teddy's wall) to the Potts
+  // term; the derivative fixes much of both. Chosen on v2 and 2003 by the
+  // mean bad > 1 px over those six scenes (weights 10 / 14 / 17 / 20: 3.85 /
+  // 3.62 / 3.49 / 3.59), then checked on the held-out 2005 Books (11.88,
+  // against sad's 12.40): results/bench/accuracy_bench.md.
+  double gradient_weight = 17;
   bool random_order = true;  // shuffle the labels each sweep (seeded)
   int seed = 0;
 

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/disparity_ops.h"
 #include "core/error.h"
@@ -48,9 +50,10 @@ TEST(GraphCut, RecoversConstantShiftWithLeftBorderOccluded) {
       // recover the shift); swaps are checked with the two-neighbour intervals.
       const bool swap = std::string(moves) == "swap";
       GraphCutReport report;
-      const MatchResult r =
-          GraphCutMatcher(GraphCutOptions{.moves = moves, .subpixel_neighbours = swap ? 2 : 4})
-              .Match({left, right, 0, 10}, &report);
+      const MatchResult r = GraphCutMatcher(GraphCutOptions{.moves = moves,
+                                                            .subpixel_neighbours = swap ? 2 : 4,
+                                                            .gradient_weight = 0})
+                                .Match({left, right, 0, 10}, &report);
       int correct = 0;
       for (int y = 0; y < left.rows; ++y)
         for (int x = 6; x < left.cols; ++x) correct += r.disparity.at<float>(y, x) == 6.0f;
@@ -120,14 +123,18 @@ double BadNonocc(const Matcher& m, const std::string& dir) {
   return testing::MiddleburyV2BadNonocc(m, dir);
 }
 
-// The targets are 1.5 / 1.5 / 10.5 / 6.0 (IPOL KZ2 measured 1.42 /
-// 1.14 / 9.86 / 5.69). Measured at the defaults (seed 0) over the published
-// search ranges: 1.28 / 1.20 / 11.07 / 5.90; teddy misses its target. Other
-// seeds give other local minima (venus 1.20 to 1.69, teddy 11.02 to 12.44:
+// The faithful KZ2 energy (gradient_weight = 0) keeps the study's GC: IPOL
+// KZ2 measured 1.37 / 1.72 / 11.88 / 5.73 under this protocol; this
+// implementation 1.28 / 1.20 / 11.07 / 5.90 at seed 0 (other seeds give
+// other local minima: venus 1.20 to 1.69, teddy 11.02 to 12.44,
 // results/bench/global_bench.md), so the limits hold for seed 0 only.
-void ExpectBadAtMost(const std::map<std::string, double>& limit) {
+// The defaults add the luma derivative to the data term: measured 1.52 /
+// 0.54 / 5.43 / 3.60 (results/bench/accuracy_bench.md); tsukuba misses
+// KZ2's 1.37.
+void ExpectBadAtMost(const std::map<std::string, std::string>& params,
+                     const std::map<std::string, double>& limit) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
-  const auto gc = GraphCutRegistry().Create("gc");
+  const auto gc = GraphCutRegistry().Create("gc", params);
   for (const auto& [scene, max_bad] : limit) {
     const double bad = BadNonocc(*gc, root + "/" + scene);
     std::printf("gc %-8s bad1 nonocc %.2f %%\n", scene.c_str(), bad);
@@ -135,9 +142,51 @@ void ExpectBadAtMost(const std::map<std::string, double>& limit) {
   }
 }
 
-TEST(GraphCutMiddlebury, TsukubaAndVenus) { ExpectBadAtMost({{"tsukuba", 1.4}, {"venus", 1.35}}); }
+const std::map<std::string, std::string> kKz2 = {{"gradient_weight", "0"}};
 
-TEST(GraphCutMiddlebury, TeddyAndCones) { ExpectBadAtMost({{"teddy", 11.4}, {"cones", 6.0}}); }
+TEST(GraphCutMiddlebury, TsukubaAndVenus) {
+  ExpectBadAtMost({}, {{"tsukuba", 1.6}, {"venus", 0.65}});
+  ExpectBadAtMost(kKz2, {{"tsukuba", 1.37}, {"venus", 1.35}});
+}
+
+TEST(GraphCutMiddlebury, TeddyAndCones) { ExpectBadAtMost({}, {{"teddy", 5.8}, {"cones", 3.9}}); }
+
+// The sub-pixel step moves each estimate by less than half a pixel (rounding
+// gives back the labels, occlusions stay) and brings a fractional shift
+// closer than the integer labels do.
+TEST(GraphCut, SubpixelKeepsTheLabellingAndRefinesAFractionalShift) {
+  const cv::Mat left = testing::SmoothTexture(90, 40, 5);
+  constexpr float kShift = 6.4f;
+  cv::Mat map_x(left.size(), CV_32FC1), map_y(left.size(), CV_32FC1);
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x) {
+      map_x.at<float>(y, x) = x + kShift;  // right(x) = left(x + 6.4)
+      map_y.at<float>(y, x) = static_cast<float>(y);
+    }
+  cv::Mat right;
+  cv::remap(left, right, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const MatcherRegistry reg = GraphCutRegistry();
+  const cv::Mat labels = reg.Create("gc")->Match({left, right, 0, 12}).disparity;
+  const cv::Mat refined =
+      reg.Create("gc", {{"subpixel", "true"}})->Match({left, right, 0, 12}).disparity;
+  double err_int = 0, err_sub = 0;
+  int n = 0, moved = 0;
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x) {
+      const float l = labels.at<float>(y, x), r = refined.at<float>(y, x);
+      ASSERT_EQ(std::isnan(l), std::isnan(r)) << x << "," << y;
+      if (std::isnan(l)) continue;
+      ASSERT_LT(std::abs(r - l), 0.5f) << x << "," << y;
+      moved += r != l;
+      if (x < 12 || x >= left.cols - 12) continue;  // away from the borders
+      err_int += std::abs(l - kShift);
+      err_sub += std::abs(r - kShift);
+      ++n;
+    }
+  ASSERT_GT(n, 0);
+  EXPECT_GT(moved, 0);
+  EXPECT_LT(err_sub / n, 0.6 * err_int / n);
+}
 
 }  // namespace
 }  // namespace thirdeye

@@ -117,14 +117,7 @@ TEST(RegionMatchersMiddlebury, GemBeatsSsdWithTheSameWindow) {
   RegisterLocalMatchers(reg);
   // ssd as the plain taxonomy matcher on the same 9x9 RGB window: no
   // prefilter, shiftable windows, uniqueness, texture or left-right check.
-  const auto ssd = reg.Create("ssd", {{"window", "9"},
-                                      {"use_color", "true"},
-                                      {"prefilter_cap", "0"},
-                                      {"shiftable", "0"},
-                                      {"uniqueness", "0"},
-                                      {"texture", "0"},
-                                      {"lr_check", "false"},
-                                      {"subpixel", "false"}});
+  const auto ssd = reg.Create("ssd", testing::PlainSsdParams(9));
   const auto gem = reg.Create("gem");
   const auto lgbs = reg.Create("lgbs");
   for (const char* scene : {"tsukuba", "venus", "teddy", "cones"}) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -45,6 +46,20 @@ inline cv::Mat ShiftLeft(const cv::Mat& left, int d) {
     for (int x = 0; x < left.cols; ++x)
       right.at<uint8_t>(y, x) = left.at<uint8_t>(y, std::min(left.cols - 1, x + d));
   return right;
+}
+
+// The plain taxonomy ssd (RGB, no prefilter, shiftable windows, uniqueness,
+// texture or left-right check, integer output) at a `window` x `window`
+// square: the baseline of the study's simple region methods gem and lgbs.
+inline std::map<std::string, std::string> PlainSsdParams(int window) {
+  return {{"window", std::to_string(window)},
+          {"use_color", "true"},
+          {"prefilter_cap", "0"},
+          {"shiftable", "0"},
+          {"uniqueness", "0"},
+          {"texture", "0"},
+          {"lr_check", "false"},
+          {"subpixel", "false"}};
 }
 
 // Percent of the pixels set in `mask` whose disparity is missing or off the

@@ -1,0 +1,94 @@
+// The shipped defaults beyond Middlebury v2: on the 2003 (quarter size) and
+// 2005 (third size) scenes no matcher asserted here is worse than sad at its
+// defaults. gem must beat the plain ssd at its own window instead, and the
+// semi-dense gcs is compared over its own estimates (at its density). The
+// full table of every matcher is results/bench/accuracy_bench.md; matchers
+// that miss the rule there are not asserted here (the notes say which).
+// Scoring: the strict protocol of the v2 tests (holes filled by background,
+// d = 0 an estimate), through eval's ScoreAgainstGroundTruth so that Books,
+// which has no occlusion mask, is masked by left-right consistency.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "core/testing.h"
+#include "eval/ground_truth.h"
+#include "io/middlebury.h"
+#include "matchers/registry.h"
+#include "matchers/test_util.h"
+
+namespace thirdeye {
+namespace {
+
+struct Scene {
+  const char* name;
+  const char* relative;
+};
+
+constexpr Scene kScenes[] = {
+    {"teddy2003", "middlebury/2003-quarter/teddy"},
+    {"cones2003", "middlebury/2003-quarter/cones"},
+    {"books2005", "middlebury/2005-third/books"},
+};
+
+TripletFrame Load(const Scene& s, const std::string& dir) {
+  if (std::string(s.relative).find("2005") != std::string::npos)
+    return OpenBooks2005(dir)->LoadFrame(0);
+  return OpenMiddlebury2003(dir)->LoadFrame(0);
+}
+
+// Bad > 1 px over the non-occluded pixels with holes filled, or over the
+// matcher's own estimates when `at_density`.
+double Bad1(const std::string& matcher, const std::map<std::string, std::string>& params,
+            const TripletFrame& f, bool at_density = false) {
+  const cv::Mat d = MatcherRegistry::Global()
+                        .Create(matcher, params)
+                        ->Match({f.left, f.right, f.min_disparity, f.max_disparity})
+                        .disparity;
+  const EvaluationMasks masks = MakeEvaluationMasks(f.gt, f.left);
+  const GroundTruthScores s =
+      ScoreAgainstGroundTruth(d, f.gt.disparity_left, masks, {.fill_holes = !at_density});
+  return at_density ? s.nonocc.bad_estimated[1] : s.bad1_nonocc();
+}
+
+class DefaultsBeyondV2 : public ::testing::TestWithParam<Scene> {};
+
+TEST_P(DefaultsBeyondV2, NoWorseThanSad) {
+  const Scene& scene = GetParam();
+  THIRDEYE_REQUIRE_DATA(dir, scene.relative);
+  const TripletFrame f = Load(scene, dir);
+  const double sad = Bad1("sad", {}, f);
+  // sfa's v2 tests already cover teddy and cones (the 2003 quarter-size
+  // pairs are the same scenes over a slightly wider range); gc's automatic K
+  // depends on that range, so gc is checked on all three.
+  const bool books = std::string(scene.name) == "books2005";
+  for (const char* matcher : {"gc", "sfa"}) {
+    if (std::string(matcher) == "sfa" && !books) continue;
+    const double bad = Bad1(matcher, {}, f);
+    std::printf("%s: %s %.2f %% (sad %.2f %%)\n", scene.name, matcher, bad, sad);
+    EXPECT_LE(bad, sad) << matcher << " " << scene.name;
+  }
+  const double gcs = Bad1("gcs", {}, f, /*at_density=*/true);
+  std::printf("%s: gcs %.2f %% of its estimates (sad %.2f %%)\n", scene.name, gcs, sad);
+  EXPECT_LE(gcs, sad) << scene.name;
+}
+
+// gem, a simple region method of the study, against the plain taxonomy ssd
+// with the same 9x9 RGB window (as on v2 in gem_test.cc).
+TEST_P(DefaultsBeyondV2, GemBeatsPlainSsd) {
+  const Scene& scene = GetParam();
+  THIRDEYE_REQUIRE_DATA(dir, scene.relative);
+  const TripletFrame f = Load(scene, dir);
+  const double ssd = Bad1("ssd", testing::PlainSsdParams(9), f);
+  const double gem = Bad1("gem", {}, f);
+  std::printf("%s: gem %.2f %%, plain ssd 9x9 %.2f %%\n", scene.name, gem, ssd);
+  EXPECT_LT(gem, ssd) << scene.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, DefaultsBeyondV2, ::testing::ValuesIn(kScenes),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace thirdeye
