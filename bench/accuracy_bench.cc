@@ -22,9 +22,6 @@
 //                  [--set gc.smoothness=20 ...] [--json results/bench/accuracy_bench.json]
 //                  [--md results/bench/accuracy_bench.md]
 #include <fmt/format.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -40,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/forked_run.h"
 #include "core/disparity_ops.h"
 #include "core/log.h"
 #include "core/parallel.h"
@@ -47,6 +45,7 @@
 #include "io/image_io.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace {
 
@@ -87,24 +86,9 @@ struct Run {
 // (prefilter, shiftable windows, uniqueness, texture, left-right check,
 // subpixel): the baseline gem and lgbs must beat.
 Run PlainSsdAtGemWindow(const MatcherRegistry& reg) {
-  const std::string window = std::to_string(reg.Params("gem").GetInt("window_width"));
-  return {"ssd" + window + "-plain",
-          "ssd",
-          {{"window", window},
-           {"use_color", "true"},
-           {"prefilter_cap", "0"},
-           {"shiftable", "0"},
-           {"uniqueness", "0"},
-           {"texture", "0"},
-           {"lr_check", "false"},
-           {"subpixel", "false"}}};
-}
-
-long ResidentKiB() {
-  std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+  const int window = static_cast<int>(reg.Params("gem").GetInt("window_width"));
+  return {"ssd" + std::to_string(window) + "-plain", "ssd",
+          thirdeye::testing::PlainSsdParams(window)};
 }
 
 double ProcessCpuSeconds() {
@@ -141,7 +125,7 @@ nlohmann::json RunOne(const Run& run, const Scene& scene, const std::string& dat
   const thirdeye::TripletFrame f = scene.open(data + "/" + scene.relative)->LoadFrame(0);
   const thirdeye::EvaluationMasks masks = thirdeye::MakeEvaluationMasks(f.gt, f.left);
   const auto matcher = MatcherRegistry::Global().Create(run.matcher, run.params);
-  const long before = ResidentKiB();
+  const long before = thirdeye::bench::ResidentKiB();
   const double c0 = ProcessCpuSeconds();
   const cv::Mat d = matcher->Match({f.left, f.right, f.min_disparity, f.max_disparity}).disparity;
   const double cpu = ProcessCpuSeconds() - c0;
@@ -159,39 +143,6 @@ nlohmann::json RunOne(const Run& run, const Scene& scene, const std::string& dat
           {"nonocc_filled", Scores(filled.nonocc)},
           {"nonocc_raw", Scores(raw.nonocc)},
           {"nonocc_pixels", raw.nonocc.pixels}};
-}
-
-// Forks, runs RunOne in the child, and adds the child's peak RSS.
-nlohmann::json RunInChild(const Run& run, const Scene& scene, const std::string& data, int threads,
-                          const std::string& dump_dir) {
-  int fd[2];
-  if (pipe(fd) != 0) throw std::runtime_error("pipe failed");
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    close(fd[0]);
-    std::string text;
-    try {
-      text = RunOne(run, scene, data, threads, dump_dir).dump();
-    } catch (const std::exception& e) {
-      text = nlohmann::json{{"error", e.what()}}.dump();
-    }
-    const ssize_t written = write(fd[1], text.data(), text.size());
-    _exit(written == static_cast<ssize_t>(text.size()) ? 0 : 1);
-  }
-  close(fd[1]);
-  std::string text;
-  char buf[4096];
-  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) text.append(buf, n);
-  close(fd[0]);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  nlohmann::json j = text.empty() ? nlohmann::json{{"error", "child produced no output"}}
-                                  : nlohmann::json::parse(text);
-  if (j.contains("rss_before_match_kib"))
-    j["match_peak_mib"] = (usage.ru_maxrss - j["rss_before_match_kib"].get<long>()) / 1024.0;
-  return j;
 }
 
 std::vector<std::string> Split(const std::string& s) {
@@ -424,7 +375,8 @@ int main(int argc, char** argv) {
              "peak MiB", "density", "bad1 %");
   for (const Run& run : runs)
     for (const Scene* scene : scenes) {
-      nlohmann::json j = RunInChild(run, *scene, data, threads, dump_dir);
+      nlohmann::json j =
+          thirdeye::bench::RunForked([&] { return RunOne(run, *scene, data, threads, dump_dir); });
       if (j.contains("error")) {
         std::cerr << run.label << " " << scene->name << ": " << j["error"].get<std::string>()
                   << "\n";

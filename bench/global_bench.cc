@@ -9,9 +9,6 @@
 //                [--scenes tsukuba,venus,teddy,cones] [--threads 1]
 //                [--set gc.max_iterations=2 ...] [--out results/global_bench.json]
 #include <fmt/format.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -24,12 +21,14 @@
 #include <string>
 #include <vector>
 
+#include "bench/forked_run.h"
 #include "core/disparity_ops.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace {
 
@@ -57,16 +56,7 @@ const std::map<std::string, Run>& KnownRuns() {
          {"disc_truncation", "1.7"}}}},
       {"gem", {"gem", {}}},
       {"lgbs", {"lgbs", {}}},
-      {"ssd9",
-       {"ssd",
-        {{"window", "9"},
-         {"use_color", "true"},
-         {"prefilter_cap", "0"},
-         {"shiftable", "0"},
-         {"uniqueness", "0"},
-         {"texture", "0"},
-         {"lr_check", "false"},
-         {"subpixel", "false"}}}},
+      {"ssd9", {"ssd", thirdeye::testing::PlainSsdParams(9)}},
   };
   return runs;
 }
@@ -82,20 +72,13 @@ double BadNonocc(const cv::Mat& disparity, const thirdeye::TripletFrame& f) {
   return n ? 100.0 * bad / n : 0.0;
 }
 
-long ResidentKiB() {
-  std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return resident * (sysconf(_SC_PAGESIZE) / 1024);
-}
-
 // Runs one (configuration, scene) in this process and returns its record.
 nlohmann::json RunOne(const Run& run, const std::string& scene_dir, int threads) {
   thirdeye::ThreadLimit limit(threads);
   const thirdeye::TripletFrame f = thirdeye::OpenMiddleburyV2(scene_dir)->LoadFrame(0);
   const auto matcher = MatcherRegistry::Global().Create(run.matcher, run.params);
   const thirdeye::MatchInput in{f.left, f.right, f.min_disparity, f.max_disparity};
-  const long before = ResidentKiB();
+  const long before = thirdeye::bench::ResidentKiB();
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   cv::Mat d = matcher->Match(in).disparity;
@@ -112,39 +95,6 @@ nlohmann::json RunOne(const Run& run, const std::string& scene_dir, int threads)
   j["rss_before_match_kib"] = before;
   j["density"] = density;
   j["bad1_nonocc"] = BadNonocc(d, f);
-  return j;
-}
-
-// Forks, runs RunOne in the child, and adds the child's peak RSS.
-nlohmann::json RunInChild(const Run& run, const std::string& scene_dir, int threads) {
-  int fd[2];
-  if (pipe(fd) != 0) throw std::runtime_error("pipe failed");
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    close(fd[0]);
-    std::string text;
-    try {
-      text = RunOne(run, scene_dir, threads).dump();
-    } catch (const std::exception& e) {
-      text = nlohmann::json{{"error", e.what()}}.dump();
-    }
-    const ssize_t written = write(fd[1], text.data(), text.size());
-    _exit(written == static_cast<ssize_t>(text.size()) ? 0 : 1);
-  }
-  close(fd[1]);
-  std::string text;
-  char buf[4096];
-  for (ssize_t n; (n = read(fd[0], buf, sizeof buf)) > 0;) text.append(buf, n);
-  close(fd[0]);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  nlohmann::json j = text.empty() ? nlohmann::json{{"error", "child produced no output"}}
-                                  : nlohmann::json::parse(text);
-  j["peak_rss_kib"] = usage.ru_maxrss;
-  if (j.contains("rss_before_match_kib"))
-    j["match_peak_mib"] = (usage.ru_maxrss - j["rss_before_match_kib"].get<long>()) / 1024.0;
   return j;
 }
 
@@ -197,7 +147,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     for (const std::string& scene : Split(scenes_text)) {
-      nlohmann::json j = RunInChild(runs[name], data + "/middlebury/v2/" + scene, threads);
+      nlohmann::json j = thirdeye::bench::RunForked(
+          [&] { return RunOne(runs[name], data + "/middlebury/v2/" + scene, threads); });
       j["run"] = name;
       j["matcher"] = runs[name].matcher;
       j["params"] = runs[name].params;

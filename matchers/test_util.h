@@ -1,4 +1,5 @@
-// Helpers shared by the matcher tests (header-only; not part of the library).
+// Helpers shared by the matcher tests and the bench programs (header-only;
+// not part of the library).
 #pragma once
 
 #include <algorithm>
