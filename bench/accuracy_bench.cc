@@ -271,26 +271,21 @@ std::string Markdown(const nlohmann::json& report, const std::vector<std::string
     }
     md << "\n";
   }
-  md << "\n## CPU seconds of Match() (one thread)\n\n";
-  header("matcher", false);
-  for (const auto& label : labels) {
-    md << "| " << label << " |";
-    for (const Scene* s : scenes)
-      md << (has(label, s->name)
-                 ? fmt::format(" {:.3f} |", cell[{label, s->name}]["cpu_s"].get<double>())
-                 : std::string(" - |"));
-    md << "\n";
-  }
-  md << "\n## Peak memory of Match() (MiB)\n\n";
-  header("matcher", false);
-  for (const auto& label : labels) {
-    md << "| " << label << " |";
-    for (const Scene* s : scenes)
-      md << (has(label, s->name)
-                 ? fmt::format(" {:.1f} |", cell[{label, s->name}]["match_peak_mib"].get<double>())
-                 : std::string(" - |"));
-    md << "\n";
-  }
+  // One row per matcher of `key`'s value in each scene, with `decimals`.
+  auto metric_table = [&](const std::string& title, const char* key, int decimals) {
+    md << "\n## " << title << "\n\n";
+    header("matcher", false);
+    for (const auto& label : labels) {
+      md << "| " << label << " |";
+      for (const Scene* s : scenes)
+        md << (has(label, s->name)
+                   ? fmt::format(" {:.{}f} |", cell[{label, s->name}][key].get<double>(), decimals)
+                   : std::string(" - |"));
+      md << "\n";
+    }
+  };
+  metric_table("CPU seconds of Match() (one thread)", "cpu_s", 3);
+  metric_table("Peak memory of Match() (MiB)", "match_peak_mib", 1);
   return md.str();
 }
 
