@@ -20,33 +20,48 @@ option(THIRDEYE_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; se
 
 include(cmake/ThirdeyeHelpers.cmake)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d stereo ximgproc)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenImageIO REQUIRED)
-find_package(PNG REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(spdlog REQUIRED)
-find_package(fmt REQUIRED)
-find_package(TBB REQUIRED)
-find_package(CLI11 QUIET)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(Ceres QUIET)
+# Modules in dependency order; each is one library target thirdeye_<module>.
+# THIRDEYE_MODULES can name a subset (e.g. "core;io;matchers") to build only those.
+set(THIRDEYE_MODULES "core;io;matchers;eval;calib;renderer;experiments" CACHE STRING "Modules to build")
+
+# Every dependency is required, except Embree (without it the renderer module
+# is left out) and tinyobjloader (OBJ meshes in scenes; renderer/CMakeLists.txt).
+# A missing one stops the configuration naming the Debian package to install.
+thirdeye_require_package(OpenCV "libopencv-dev libopencv-contrib-dev" "every module"
+  4 COMPONENTS core imgproc imgcodecs calib3d features2d stereo ximgproc)
+thirdeye_require_package(Eigen3 libeigen3-dev "core" 3.3 NO_MODULE)
+thirdeye_require_package(OpenImageIO libopenimageio-dev "io (EXR, TIFF and JPEG images)")
+thirdeye_require_package(PNG libpng-dev "io")
+thirdeye_require_package(yaml-cpp libyaml-cpp-dev "io (configs)")
+thirdeye_require_package(spdlog libspdlog-dev "core (logging)")
+thirdeye_require_package(fmt libfmt-dev "core (logging)")
+thirdeye_require_package(TBB libtbb-dev "core (parallel loops)")
+thirdeye_require_package(nlohmann_json nlohmann-json3-dev "eval and experiments (records)" 3)
+thirdeye_require_package(CLI11 libcli11-dev "the thirdeye command (app/)")
+if("matchers" IN_LIST THIRDEYE_MODULES)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(MAXFLOW QUIET IMPORTED_TARGET maxflow)
+  endif()
+  if(NOT MAXFLOW_FOUND)
+    message(FATAL_ERROR "maxflow not found (pkg-config maxflow); the gc matcher (matchers/) "
+                        "needs it: install libmaxflow-dev and pkg-config")
+  endif()
+endif()
+if("calib" IN_LIST THIRDEYE_MODULES)
+  thirdeye_require_package(Ceres libceres-dev "the calibration module (calib/)")
+endif()
 find_package(embree 3 QUIET)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(MAXFLOW QUIET IMPORTED_TARGET maxflow)
 
 if(THIRDEYE_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
+  thirdeye_require_package(GTest "libgtest-dev libgmock-dev" "the tests (THIRDEYE_BUILD_TESTS=OFF skips them)")
   include(GoogleTest)
 endif()
 
 # The data root for tests that use ../shared/data; tests skip when it is absent.
 set(THIRDEYE_DATA_DEFAULT "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data root used by tests")
 
-# Modules in dependency order; each is one library target thirdeye_<module>.
-# THIRDEYE_MODULES can name a subset (e.g. "core;io;matchers") to build only those.
-set(THIRDEYE_MODULES "core;io;matchers;eval;calib;renderer;experiments" CACHE STRING "Modules to build")
 foreach(module ${THIRDEYE_MODULES})
   if(EXISTS "${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
@@ -56,7 +71,7 @@ endforeach()
 # The app needs every module it has subcommands for; see app/CMakeLists.txt.
 add_subdirectory(app)
 if(THIRDEYE_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
+  thirdeye_require_package(benchmark libbenchmark-dev "the bench programs (THIRDEYE_BUILD_BENCH=OFF skips them)")
   add_subdirectory(bench)
 endif()
 if(THIRDEYE_BUILD_TESTS AND EXISTS "${CMAKE_SOURCE_DIR}/tests/CMakeLists.txt")

@@ -26,5 +26,6 @@ endif()
 add_executable(thirdeye ${APP_SOURCES})
 target_include_directories(thirdeye PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(thirdeye PRIVATE ${APP_DEFINES})
+install(TARGETS thirdeye RUNTIME DESTINATION bin)
 target_link_libraries(thirdeye PRIVATE ${APP_DEPS} CLI11::CLI11 nlohmann_json::nlohmann_json
                       thirdeye_warnings)

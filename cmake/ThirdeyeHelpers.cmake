@@ -38,6 +38,16 @@ if(THIRDEYE_BUILD_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# thirdeye_require_package(PACKAGE DEBIAN_PACKAGE PURPOSE [find_package args]):
+# find_package that stops the configuration naming the package to install.
+macro(thirdeye_require_package package debian_package purpose)
+  find_package(${package} ${ARGN} QUIET)
+  if(NOT ${package}_FOUND)
+    message(FATAL_ERROR "${package} not found; ${purpose} needs it: install ${debian_package} "
+                        "(or point ${package}_DIR at its CMake package)")
+  endif()
+endmacro()
+
 # thirdeye_add_library(NAME SOURCES ... DEPS ...): library thirdeye_NAME with the project root as include root.
 function(thirdeye_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})

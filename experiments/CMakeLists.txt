@@ -20,8 +20,12 @@ target_include_directories(thirdeye_experiments PRIVATE ${CMAKE_BINARY_DIR}/gene
 if(TARGET thirdeye_renderer)
   target_compile_definitions(thirdeye_experiments PRIVATE THIRDEYE_HAVE_RENDERER=1)
 endif()
-target_compile_definitions(thirdeye_experiments PRIVATE
-  THIRDEYE_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/scripts/plot_report.py")
+# The report's plotting script sits where it is looked up at run time,
+# relative to the executable: share/thirdeye/ beside bin/ in the build tree
+# and in an install (experiments/report_parts.h, FindPlotScript).
+configure_file(${CMAKE_SOURCE_DIR}/scripts/plot_report.py
+               ${CMAKE_BINARY_DIR}/share/thirdeye/plot_report.py COPYONLY)
+install(FILES ${CMAKE_SOURCE_DIR}/scripts/plot_report.py DESTINATION share/thirdeye)
 
 thirdeye_add_test(experiments_test
   SOURCES config_test.cc plan_test.cc report_test.cc report_validation_test.cc

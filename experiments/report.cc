@@ -443,14 +443,14 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
 
   // ---- Plots (matplotlib), then the page that shows everything.
   if (options.plots && plan.at("outputs").value("plots", true)) {
-    std::string script = options.plot_script;
-#ifdef THIRDEYE_PLOT_SCRIPT
-    if (script.empty()) script = THIRDEYE_PLOT_SCRIPT;
-#endif
-    if (const char* env = std::getenv("THIRDEYE_PLOT_SCRIPT"); env && *env) script = env;
-    if (!fs::exists(script)) {
-      spdlog::warn("report: plotting script {} not found; no plots", script);
-    } else {
+    std::string script;
+    try {
+      script = report::FindPlotScript(options.plot_script);
+    } catch (const InputError& e) {
+      // The tables stand without the plots; the message says how to get them.
+      spdlog::error("report: no plots: {}", e.what());
+    }
+    if (!script.empty()) {
       // Debian's python3-matplotlib belongs to /usr/bin/python3, which a
       // python3 earlier on PATH (pyenv, conda) may hide; THIRDEYE_PYTHON wins.
       std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";

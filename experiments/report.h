@@ -14,7 +14,7 @@ namespace thirdeye::experiments {
 struct ReportOptions {
   std::string out_dir;      // where the report goes ("" = the first run directory)
   bool plots = true;        // run the plotting script (python3 + matplotlib)
-  std::string plot_script;  // "" = the one in the source tree (THIRDEYE_PLOT_SCRIPT)
+  std::string plot_script;  // "" = FindPlotScript's search (report_parts.h)
 };
 
 struct ReportSummary {

@@ -2,6 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/error.h"
+
+namespace fs = std::filesystem;
 
 namespace thirdeye::experiments::report {
 
@@ -80,6 +86,31 @@ std::vector<double> Finite(const std::vector<double>& v) {
   for (double x : v)
     if (std::isfinite(x)) out.push_back(x);
   return out;
+}
+
+std::string FindPlotScript(const std::string& explicit_path) {
+  if (!explicit_path.empty()) {
+    if (!fs::is_regular_file(explicit_path))
+      throw InputError("no plotting script here", {explicit_path, 0, "", ""});
+    return explicit_path;
+  }
+  if (const char* env = std::getenv("THIRDEYE_PLOT_SCRIPT"); env && *env) {
+    if (!fs::is_regular_file(env))
+      throw InputError("no plotting script here ($THIRDEYE_PLOT_SCRIPT)", {env, 0, "", ""});
+    return env;
+  }
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec)
+    throw InputError("cannot locate the running executable to find the plotting script: " +
+                     ec.message() + "; set THIRDEYE_PLOT_SCRIPT");
+  const fs::path script = exe.parent_path().parent_path() / "share" / "thirdeye" / "plot_report.py";
+  if (!fs::is_regular_file(script))
+    throw InputError("the plotting script is not installed beside " + exe.string() +
+                         " (the build and `cmake --install` put it there); set "
+                         "THIRDEYE_PLOT_SCRIPT to scripts/plot_report.py of the source tree",
+                     {script.string(), 0, "", ""});
+  return script.string();
 }
 
 double Mean(const std::vector<double>& v) {

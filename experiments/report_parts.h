@@ -43,6 +43,12 @@ struct Series {
   std::vector<double> match_seconds, cpu_seconds, peak_rss_mb;
 };
 
+// The plotting script: `explicit_path` when given, else $THIRDEYE_PLOT_SCRIPT,
+// else share/thirdeye/plot_report.py beside the executable's bin/ (where the
+// build and an install put it). Throws InputError naming every place it looked
+// when the script is not there.
+std::string FindPlotScript(const std::string& explicit_path = "");
+
 std::vector<double> Finite(const std::vector<double>& v);
 double Mean(const std::vector<double>& v);  // of the finite values; NaN if none
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "core/progress.h"
 #include "core/testing.h"
 #include "experiments/job.h"
+#include "experiments/report_parts.h"
 #include "experiments/runner.h"
 #include "experiments/test_configs.h"
 
@@ -196,6 +198,29 @@ TEST_F(ExperimentRun, FailedJobsAreRecordedAndRetriedOnRequest) {
   EXPECT_EQ(Run(out).ran, 0);        // failed jobs are kept ...
   EXPECT_EQ(Run(out, true).ran, 1);  // ... until asked to retry
   EXPECT_EQ(WriteReport({out}, ro).failed, 0);
+}
+
+TEST(PlotScript, FoundBesideTheExecutableOrWhereTheOverrideSays) {
+  // The build puts it in share/thirdeye/ beside bin/, where this test runs from.
+  unsetenv("THIRDEYE_PLOT_SCRIPT");
+  const std::string found = report::FindPlotScript();
+  EXPECT_TRUE(fs::is_regular_file(found)) << found;
+  EXPECT_EQ(fs::path(found).filename(), "plot_report.py");
+  EXPECT_EQ(fs::path(found).parent_path().filename(), "thirdeye");
+  // An explicit path or $THIRDEYE_PLOT_SCRIPT wins; one that is not there is an
+  // error naming it rather than a silent report without plots.
+  EXPECT_EQ(report::FindPlotScript(found), found);
+  for (const bool by_env : {false, true}) {
+    const std::string missing = "/nonexistent/plot_report.py";
+    if (by_env) setenv("THIRDEYE_PLOT_SCRIPT", missing.c_str(), 1);
+    try {
+      report::FindPlotScript(by_env ? "" : missing);
+      FAIL() << "a missing script must be an error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).find(missing), 0u) << e.what();
+    }
+  }
+  unsetenv("THIRDEYE_PLOT_SCRIPT");
 }
 
 }  // namespace

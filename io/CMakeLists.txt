@@ -11,8 +11,7 @@ thirdeye_add_library(io
   DEPS thirdeye_core yaml-cpp
   PRIVATE_DEPS PNG::PNG ${CMAKE_DL_LIBS})
 add_dependencies(thirdeye_io thirdeye_oiio)
-target_compile_definitions(thirdeye_io PRIVATE
-  THIRDEYE_OIIO_MODULE_PATH="$<TARGET_FILE:thirdeye_oiio>")
+install(TARGETS thirdeye_oiio LIBRARY DESTINATION lib)
 
 thirdeye_add_test(io_test
   SOURCES image_io_test.cc rig_io_test.cc yaml_config_test.cc triplet_test.cc middlebury_test.cc

@@ -17,7 +17,8 @@ namespace {
 constexpr const char* kModuleFile = "libthirdeye_oiio.so";
 
 // Where the plugin may be, in order: $THIRDEYE_OIIO_MODULE, beside the
-// running executable (build/bin), its ../lib, then where this build put it.
+// running executable (build/bin), then its ../lib (an install). Found relative
+// to the executable, so a build or install can move.
 std::vector<std::string> Candidates() {
   std::vector<std::string> paths;
   if (const char* env = std::getenv("THIRDEYE_OIIO_MODULE"); env && *env) paths.emplace_back(env);
@@ -27,9 +28,6 @@ std::vector<std::string> Candidates() {
     paths.push_back((exe.parent_path() / kModuleFile).string());
     paths.push_back((exe.parent_path().parent_path() / "lib" / kModuleFile).string());
   }
-#ifdef THIRDEYE_OIIO_MODULE_PATH
-  paths.emplace_back(THIRDEYE_OIIO_MODULE_PATH);
-#endif
   return paths;
 }
 
