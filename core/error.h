@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace thirdeye {
 
@@ -32,6 +33,13 @@ class InputError : public std::runtime_error {
   InputLocation location_;
   std::string message_;
 };
+
+// The candidate closest to a misspelled `name` by edit distance (insertions,
+// deletions, substitutions and swaps of neighbours), or "" when none is close
+// enough to be a likely misspelling (at most a third of the name's letters).
+std::string ClosestName(const std::string& name, const std::vector<std::string>& candidates);
+// " (did you mean 'NAME'?)" for the closest candidate, or "".
+std::string DidYouMean(const std::string& name, const std::vector<std::string>& candidates);
 
 [[noreturn]] void ThrowCheckFailure(const char* condition, const char* file, int line,
                                     const std::string& message);

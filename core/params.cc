@@ -46,9 +46,14 @@ const ParamSpec& ParamSet::SpecOf(const std::string& key, const std::string& own
   for (const auto& s : specs_)
     if (s.name == key) return s;
   std::string list;
-  for (const auto& s : specs_) list += (list.empty() ? "" : ", ") + s.name;
+  std::vector<std::string> names;
+  for (const auto& s : specs_) {
+    list += (list.empty() ? "" : ", ") + s.name;
+    names.push_back(s.name);
+  }
   throw InputError("unknown parameter" + (owner.empty() ? "" : " of " + owner) +
-                       " (accepted: " + (list.empty() ? "none" : list) + ")",
+                       DidYouMean(key, names) + " (accepted: " + (list.empty() ? "none" : list) +
+                       ")",
                    InputLocation{"", 0, key, ""});
 }
 

@@ -81,6 +81,9 @@ SourceKind ParseSourceKind(const ConfigMap& c) {
 }
 
 CaseSpec ParseCase(const ConfigMap& c, const fs::path& config_dir, const std::string& data_root) {
+  // The keys of every source; those of another source are rejected at the end.
+  c.DeclareKeys({"name", "source", "render", "lighting", "frames", "path", "data", "set", "parts",
+                 "width", "height", "noise", "views"});
   CaseSpec spec;
   spec.where = c.Where();
   spec.name = c.GetString("name");
@@ -123,6 +126,7 @@ CaseSpec ParseCase(const ConfigMap& c, const fs::path& config_dir, const std::st
       if (c.Has("parts")) {
         std::set<std::string> part_names;
         for (const ConfigMap& p : c.GetMapList("parts")) {
+          p.DeclareKeys({"name", "set", "frames"});
           RenderPart part;
           part.name = p.GetString("name");
           if (!IsName(part.name)) p.Fail("name", "lower-case letters, digits, '-' and '_'");
@@ -166,7 +170,8 @@ CaseSpec ParseCase(const ConfigMap& c, const fs::path& config_dir, const std::st
             if (!accepted.count(k)) {
               std::string list;
               for (const auto& a : accepted) list += (list.empty() ? "" : ", ") + a;
-              v.Fail(k, "unknown view key; accepted: " + list);
+              v.Fail(k, "unknown view key" + DidYouMean(k, {accepted.begin(), accepted.end()}) +
+                            "; accepted: " + list);
             }
           spec.views.push_back(sel);
         }
@@ -201,6 +206,7 @@ std::vector<MatcherEntry> ParseMatchers(const ConfigMap& root) {
       e.name = e.label = node[i].Scalar();
     } else if (node[i].IsMap()) {
       ConfigMap m(node[i], root.file(), key);
+      m.DeclareKeys({"name", "label", "params"});
       e.name = m.GetString("name");
       e.label = m.GetString("label", e.name);
       if (auto p = m.GetOptionalMap("params")) e.params = ScalarMap(*p);
@@ -211,7 +217,9 @@ std::vector<MatcherEntry> ParseMatchers(const ConfigMap& root) {
     if (!registry.Has(e.name)) {
       std::string known;
       for (const auto& n : registry.Names()) known += (known.empty() ? "" : ", ") + n;
-      throw InputError("unknown matcher '" + e.name + "'; registered: " + known, where);
+      throw InputError("unknown matcher '" + e.name + "'" + DidYouMean(e.name, registry.Names()) +
+                           "; registered: " + known,
+                       where);
     }
     if (!IsName(e.label))
       throw InputError("label '" + e.label + "' must be lower-case letters, digits, '-', '_'",
@@ -273,6 +281,7 @@ EvaluationSpec ParseEvaluation(const ConfigMap& root) {
   EvaluationSpec spec;
   const auto e = root.GetOptionalMap("evaluation");
   if (!e) return spec;
+  e->DeclareKeys({"prediction_error", "variants", "maps", "fill_holes", "decisive_gap"});
   if (auto pe = e->GetOptionalMap("prediction_error")) {
     spec.prediction_error = ScalarMap(*pe);
     CheckPredictionErrorOptions(spec.prediction_error, *e, "prediction_error");
@@ -297,6 +306,7 @@ RunnerSpec ParseRunner(const ConfigMap& root) {
   RunnerSpec spec;
   const auto r = root.GetOptionalMap("runner");
   if (!r) return spec;
+  r->DeclareKeys({"jobs", "threads_per_job", "time_limit_s", "memory_limit_mb"});
   spec.jobs = static_cast<int>(r->GetInt("jobs", spec.jobs));
   spec.threads_per_job = static_cast<int>(r->GetInt("threads_per_job", spec.threads_per_job));
   spec.time_limit_s = r->GetDouble("time_limit_s", spec.time_limit_s);
@@ -314,6 +324,7 @@ OutputSpec ParseOutputs(const ConfigMap& root) {
   OutputSpec spec;
   const auto o = root.GetOptionalMap("outputs");
   if (!o) return spec;
+  o->DeclareKeys({"disparities", "example_frames", "plots"});
   spec.disparities = o->GetBool("disparities", spec.disparities);
   spec.example_frames = static_cast<int>(o->GetInt("example_frames", spec.example_frames));
   spec.plots = o->GetBool("plots", spec.plots);
@@ -327,6 +338,8 @@ OutputSpec ParseOutputs(const ConfigMap& root) {
 ExperimentConfig LoadExperimentConfig(const std::string& path, const LoadOptions& options) {
   if (!fs::is_regular_file(path)) throw InputError("no such experiment config", {path, 0, "", ""});
   const ConfigMap root = LoadConfigWithOverrides(path, options.overrides);
+  root.DeclareKeys({"thirdeye_experiment", "name", "description", "seed", "data_root", "cases",
+                    "matchers", "evaluation", "runner", "outputs"});
   const int64_t version = root.GetInt("thirdeye_experiment");
   if (version != 1)
     root.Fail("thirdeye_experiment", "this thirdeye reads version 1 experiment configs");

@@ -116,6 +116,56 @@ TEST(ExperimentConfig, BadInputNamesFileLineAndKey) {
       ErrorOf([] { LoadExperimentConfig("/nonexistent/e.yaml"); }).find("/nonexistent/e.yaml"), 0u);
 }
 
+// At every level of the config, a misspelled key is named first, with the
+// nearest accepted key, even where the key it misspells is required.
+TEST(ExperimentConfig, UnknownKeysComeFirstWithTheNearestKey) {
+  const std::string dir = thirdeye::testing::TempDir("experiment_config_typos");
+  const std::string render = kConfigs + "render/fluorescent-small.yaml";
+  const std::string head = "thirdeye_experiment: 1\nname: x\nmatchers: all\n";
+  const std::string one_case = "cases:\n  - {name: a, source: synthetic}\n";
+  struct Case {
+    std::string yaml, key, suggestion;
+  };
+  const Case cases[] = {
+      // Root: the required `cases` misspelled, and an optional key misspelled
+      // beside a missing required `name`.
+      {head + "casez:\n  - {name: a, source: synthetic}\n", "casez", "cases"},
+      {"thirdeye_experiment: 1\ndescripton: y\nmatchers: all\n" + one_case, "descripton",
+       "description"},
+      {head + one_case + "evalutaion: {maps: raw}\n", "evalutaion", "evaluation"},
+      // A case, its parts, a matcher and its parameters.
+      {head + "cases:\n  - {nme: a, source: synthetic}\n", "cases[0].nme", "name"},
+      {head + "cases:\n  - {name: a, sorce: synthetic}\n", "cases[0].sorce", "source"},
+      {head + "cases:\n  - {name: a, render: " + render + ", parts: [{nam: p}]}\n",
+       "cases[0].parts[0].nam", "name"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: [{nme: sad}]\n" + one_case, "matchers.0.nme",
+       "name"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: [{name: sad, params: {windw: 5}}]\n" + one_case,
+       "windw", "window"},
+      {"thirdeye_experiment: 1\nname: x\nmatchers: [sadd]\n" + one_case, "sadd", "sad"},
+      // Evaluation, its prediction-error options, the runner and the outputs.
+      {head + one_case + "evaluation: {variantz: {}}\n", "evaluation.variantz", "variants"},
+      {head + one_case + "evaluation: {prediction_error: {tolerence: 8}}\n", "tolerence",
+       "tolerance"},
+      {head + one_case + "evaluation: {variants: {v: {windw: 3}}}\n", "windw", "window"},
+      {head + one_case + "runner: {job: 1}\n", "runner.job", "jobs"},
+      {head + one_case + "outputs: {plot: false}\n", "outputs.plot", "plots"},
+      // A Middlebury view selection.
+      {head + "cases:\n  - {name: a, source: tsukuba, path: ., views: [{reff: 3}]}\n",
+       "cases[0].views[0].reff", "ref"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = WriteConfig(dir, "e.yaml", c.yaml);
+    const std::string error = ErrorOf([&] { LoadExperimentConfig(path); });
+    EXPECT_NE(error.find("'" + c.key + "'"), std::string::npos) << c.yaml << "\n" << error;
+    EXPECT_NE(error.find("did you mean '" + c.suggestion + "'?"), std::string::npos)
+        << c.yaml << "\n"
+        << error;
+    EXPECT_EQ(error.find("missing"), std::string::npos) << error;
+    EXPECT_NE(error.find("e.yaml"), std::string::npos) << error;
+  }
+}
+
 TEST(ExperimentConfig, MapsAreExplicitAndFillHolesIsAnAlias) {
   const std::string dir = thirdeye::testing::TempDir("experiment_config_maps");
   const std::string path = WriteConfig(dir, "e.yaml", SyntheticExperimentYaml());

@@ -78,16 +78,33 @@ void ConfigMap::Fail(const std::string& key, const std::string& message) const {
   throw InputError(message, Where(key));
 }
 
-bool ConfigMap::Has(const std::string& key) const {
+void ConfigMap::MarkUsed(const std::string& key) const {
+  THIRDEYE_CHECK_MSG(declared_.empty() || declared_.count(key),
+                     "key '" + FullKey(key) + "' is read but not declared");
   used_.insert(key);
+}
+
+bool ConfigMap::Has(const std::string& key) const {
+  MarkUsed(key);
   const YAML::Node n = node_[key];
   return n && !n.IsNull();
 }
 
 YAML::Node ConfigMap::Required(const std::string& key) const {
-  used_.insert(key);
+  MarkUsed(key);
   const YAML::Node n = node_[key];
-  if (!n || n.IsNull()) Fail(key, "required key is missing");
+  if (!n || n.IsNull()) {
+    // Without declared keys, a key not read so far that is one slip away from
+    // the missing one is most likely its misspelling: say so first.
+    if (declared_.empty())
+      for (const auto& kv : node_) {
+        const std::string other = KeyText(kv.first, file_, prefix_);
+        if (!used_.count(other) && ClosestName(other, {key}) == key)
+          throw InputError("unknown key (did you mean '" + key + "'? it is required)",
+                           InputLocation{file_, LineOf(kv.first), FullKey(other), ""});
+      }
+    Fail(key, "required key is missing");
+  }
   return n;
 }
 
@@ -196,17 +213,31 @@ std::vector<std::string> ConfigMap::Keys() const {
   return keys;
 }
 
-void ConfigMap::RejectUnknownKeys(const std::vector<std::string>& also_accepted) const {
-  std::set<std::string> accepted = used_;
-  accepted.insert(also_accepted.begin(), also_accepted.end());
+void ConfigMap::RejectKeysOutside(const std::set<std::string>& accepted) const {
   for (const auto& kv : node_) {
     const std::string key = KeyText(kv.first, file_, prefix_);
     if (accepted.count(key)) continue;
-    std::string list;
-    for (const auto& a : accepted) list += (list.empty() ? "" : ", ") + a;
-    throw InputError("unknown key (accepted here: " + list + ")",
+    const std::vector<std::string> names(accepted.begin(), accepted.end());
+    std::string hint = DidYouMean(key, names);
+    if (hint.empty()) {
+      std::string list;
+      for (const auto& a : names) list += (list.empty() ? "" : ", ") + a;
+      hint = " (accepted here: " + (list.empty() ? std::string("none") : list) + ")";
+    }
+    throw InputError("unknown key" + hint,
                      InputLocation{file_, LineOf(kv.first), FullKey(key), ""});
   }
+}
+
+void ConfigMap::DeclareKeys(const std::vector<std::string>& keys) const {
+  declared_.insert(keys.begin(), keys.end());
+  RejectKeysOutside(declared_);
+}
+
+void ConfigMap::RejectUnknownKeys(const std::vector<std::string>& also_accepted) const {
+  std::set<std::string> accepted = used_;
+  accepted.insert(also_accepted.begin(), also_accepted.end());
+  RejectKeysOutside(accepted);
 }
 
 namespace {

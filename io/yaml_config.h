@@ -49,8 +49,14 @@ class ConfigMap {
   // The raw node of a key (marks it used).
   YAML::Node GetNode(const std::string& key) const;
 
-  // Throws InputError for the first key that was never asked for, listing the
-  // accepted (asked-for) keys.
+  // Declares every key this mapping may hold and rejects any other at once,
+  // before a value is read, so a misspelled key is reported as unknown, with
+  // the nearest declared key, rather than as the required key it misspells
+  // being missing. Reading an undeclared key afterwards is a programming error.
+  void DeclareKeys(const std::vector<std::string>& keys) const;
+
+  // Throws InputError for the first key that was never asked for, with the
+  // nearest accepted (asked-for) key or else the list of them.
   void RejectUnknownKeys(const std::vector<std::string>& also_accepted = {}) const;
 
   InputLocation Where(const std::string& key = "") const;
@@ -61,12 +67,16 @@ class ConfigMap {
 
  private:
   YAML::Node Required(const std::string& key) const;
+  void MarkUsed(const std::string& key) const;
   std::string FullKey(const std::string& key) const;
+  // Throws for the first key of the mapping outside `accepted`.
+  void RejectKeysOutside(const std::set<std::string>& accepted) const;
 
   YAML::Node node_;
   std::string file_;
   std::string prefix_;
   mutable std::set<std::string> used_;
+  mutable std::set<std::string> declared_;  // empty: not declared
 };
 
 // The scalar as it stands in a YAML node ("" for non-scalars), for messages.

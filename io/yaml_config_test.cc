@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 namespace thirdeye {
 namespace {
 
@@ -22,13 +24,57 @@ TEST(ConfigMap, SyntaxErrorNamesFileAndLine) {
 }
 
 TEST(ConfigMap, UnknownKeyListsAcceptedKeys) {
-  const ConfigMap m = ConfigMap::LoadString("width: 3\nhieght: 4\n", "c.yaml");
+  // A key near no accepted one: the message lists them.
+  const ConfigMap m = ConfigMap::LoadString("width: 3\nrows_px: 4\n", "c.yaml");
   EXPECT_EQ(m.GetInt("width"), 3);
   EXPECT_EQ(m.GetInt("height", 9), 9);
   const std::string err = ErrorOf([&] { m.RejectUnknownKeys(); });
   EXPECT_NE(err.find("c.yaml:2"), std::string::npos) << err;
-  EXPECT_NE(err.find("hieght"), std::string::npos) << err;
+  EXPECT_NE(err.find("rows_px"), std::string::npos) << err;
   EXPECT_NE(err.find("height, width"), std::string::npos) << err;
+}
+
+TEST(ConfigMap, UnknownKeyNamesTheNearestAcceptedKey) {
+  const ConfigMap m = ConfigMap::LoadString("width: 3\nhieght: 4\ndepht: 5\n", "c.yaml");
+  EXPECT_EQ(m.GetInt("width"), 3);
+  EXPECT_EQ(m.GetInt("height", 9), 9);
+  EXPECT_EQ(m.GetInt("depth", 9), 9);
+  const std::string err = ErrorOf([&] { m.RejectUnknownKeys(); });
+  EXPECT_NE(err.find("c.yaml:2: key 'hieght': unknown key (did you mean 'height'?)"),
+            std::string::npos)
+      << err;
+}
+
+TEST(ConfigMap, DeclaredKeysAreCheckedBeforeAnyValueIsRead) {
+  // The misspelled required key is reported as unknown, not as missing.
+  const ConfigMap m = ConfigMap::LoadString("casez: []\nname: x\n", "e.yaml");
+  const std::string err = ErrorOf([&] { m.DeclareKeys({"cases", "name", "seed"}); });
+  EXPECT_NE(err.find("e.yaml:1: key 'casez': unknown key (did you mean 'cases'?)"),
+            std::string::npos)
+      << err;
+  // A key far from every declared one gets the list instead.
+  const ConfigMap far = ConfigMap::LoadString("colour: red\n", "e.yaml");
+  const std::string list = ErrorOf([&] { far.DeclareKeys({"cases", "name"}); });
+  EXPECT_NE(list.find("accepted here: cases, name"), std::string::npos) << list;
+  // Declared keys read normally; reading an undeclared one is a bug, not bad input.
+  const ConfigMap ok = ConfigMap::LoadString("name: x\n", "e.yaml");
+  ok.DeclareKeys({"name", "seed"});
+  EXPECT_EQ(ok.GetString("name"), "x");
+  EXPECT_EQ(ok.GetInt("seed", 4), 4);
+  EXPECT_THROW(ok.Has("other"), std::logic_error);  // THIRDEYE_CHECK, not an InputError
+}
+
+TEST(ConfigMap, MissingRequiredKeyNamesItsLikelyMisspellingFirst) {
+  // Without declared keys: an unread key one slip from the missing one.
+  const ConfigMap m = ConfigMap::LoadString("widht: 3\n", "c.yaml");
+  const std::string err = ErrorOf([&] { m.GetInt("width"); });
+  EXPECT_NE(err.find("c.yaml:1: key 'widht': unknown key (did you mean 'width'?"),
+            std::string::npos)
+      << err;
+  // Nothing close: the plain missing-key error.
+  const ConfigMap other = ConfigMap::LoadString("colour: 3\n", "c.yaml");
+  EXPECT_NE(ErrorOf([&] { other.GetInt("width"); }).find("key 'width': required key is missing"),
+            std::string::npos);
 }
 
 TEST(ConfigMap, WrongTypesAndNaNsAreErrorsNamingTheKey) {

@@ -66,6 +66,19 @@ TEST(RenderConfigTest, UnknownKeysAndBadValuesNameTheLocation) {
     EXPECT_NE(std::string(e.what()).find("room_colour"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
   }
+  // A misspelled required section is named as the unknown key it is, with the
+  // key it misspells, rather than reported as that section missing.
+  std::string misspelled = text;
+  misspelled.replace(misspelled.find("\nsequence:\n"), 11, "\nsequense:\n");
+  std::ofstream(path) << misspelled;
+  try {
+    LoadRenderConfig(path);
+    FAIL() << "a misspelled section must be rejected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'sequense': unknown key (did you mean 'sequence'?"),
+              std::string::npos)
+        << e.what();
+  }
   try {
     LoadRenderConfig(kConfigs + "daylight-small.yaml", {"materials.wall.pattern=plaid"});
     FAIL() << "an unknown pattern must be rejected";
