@@ -7,12 +7,13 @@
 // a leave-one-case-out selection picks the candidate on the other cases and
 // scores it on the held-out one.
 //
-//   metric_study --run out/quick --run out/middlebury [--gap 5] [--out DIR]
+//   metric_study --run out/quick --run out/middlebury [--gap 5] [--out DIR] [--data DIR]
 //                [--candidate 'comparison=census,window=5' ...]   (default: a built-in grid)
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -48,26 +49,29 @@ struct Frame {
   std::vector<ScoredMap> maps;
 };
 
-std::vector<Frame> LoadRun(const std::string& dir) {
-  const nlohmann::json plan = experiments::ReadPlanJson(dir);
+// `data_root`: where the run's data-root locators are (plan.json names none);
+// config-relative ones are relative to the config the plan names.
+std::vector<Frame> LoadRun(const std::string& dir, const std::string& data_root) {
+  const experiments::Plan plan = experiments::ReadPlan(dir);
+  const experiments::LocatorRoots roots{data_root,
+                                        fs::path(plan.config_file).parent_path().string()};
   std::map<std::string, size_t> index;  // case/frame -> position
   std::vector<Frame> frames;
-  for (const auto& job : plan.at("jobs")) {
-    const std::string case_name = job.at("case"), frame_id = job.at("frame");
-    const std::string key = case_name + "/" + frame_id;
+  for (const auto& job : plan.jobs) {
+    const std::string key = job.case_name + "/" + job.frame_id;
     const std::string pfm = experiments::DisparityPath(dir, job);
     if (!fs::exists(pfm)) {
-      std::fprintf(stderr, "metric_study: no disparity for %s (skipped)\n",
-                   job.at("id").get<std::string>().c_str());
+      std::fprintf(stderr, "metric_study: no disparity for %s (skipped)\n", job.id.c_str());
       continue;
     }
     if (!index.count(key)) {
       index[key] = frames.size();
-      frames.push_back({case_name, frame_id, experiments::LoadJobFrame(dir, job), {}});
+      frames.push_back(
+          {job.case_name, job.frame_id, experiments::LoadJobFrame(dir, plan, job, roots), {}});
     }
     Frame& f = frames[index[key]];
     ScoredMap m;
-    m.matcher = job.at("matcher");
+    m.matcher = job.matcher_label;
     m.disparity = ReadPfm(pfm);
     FillHolesByBackground(m.disparity);
     const EvaluationMasks masks = MakeEvaluationMasks(f.triplet.gt, f.triplet.left);
@@ -238,7 +242,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Rank agreement of candidate prediction errors with ground truth"};
   std::vector<std::string> runs, candidates, only_cases;
   double gap = 5;
-  std::string out_dir;
+  std::string out_dir, data_root;
+  if (const char* env = std::getenv("THIRDEYE_DATA")) data_root = env;
+  app.add_option("--data", data_root, "data root of real cases (default: $THIRDEYE_DATA)");
   app.add_option("--run", runs, "experiment output directory with disparities")->required();
   app.add_option("--candidate", candidates, "prediction-error options key=value,...");
   app.add_option("--gap", gap, "decisive pairs: bad1 difference in points");
@@ -249,7 +255,7 @@ int main(int argc, char** argv) {
   try {
     std::vector<Frame> frames;
     for (const auto& r : runs) {
-      auto f = LoadRun(r);
+      auto f = LoadRun(r, data_root);
       std::fprintf(stderr, "metric_study: %s: %zu frames\n", r.c_str(), f.size());
       for (auto& x : f)
         if (only_cases.empty() ||

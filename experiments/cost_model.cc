@@ -108,8 +108,8 @@ FrameCostInput RenderedFrameCost(const CostModel& model, const CaseSpec& c,
 }
 #endif
 
-FrameCostInput LoadedFrameCost(const nlohmann::json& job) {
-  const TripletFrame frame = LoadJobFrame("", job);
+FrameCostInput LoadedFrameCost(const Plan& plan, const PlannedJob& job, const LocatorRoots& roots) {
+  const TripletFrame frame = LoadJobFrame("", plan, job, roots);
   FrameCostInput f;
   f.width = frame.left.cols;
   f.height = frame.left.rows;
@@ -119,22 +119,24 @@ FrameCostInput LoadedFrameCost(const nlohmann::json& job) {
 
 }  // namespace
 
-std::vector<FrameCostInput> PlanFrameCosts(const Plan& plan, const nlohmann::json& plan_json) {
+std::vector<FrameCostInput> PlanFrameCosts(const ExperimentConfig& config, const Plan& plan) {
   const CostModel& model = MeasuredCostModel();
-  std::vector<const nlohmann::json*> first_job(plan.frames.size(), nullptr);
-  for (size_t j = 0; j < plan.jobs.size(); ++j)
-    if (!first_job[plan.jobs[j].frame]) first_job[plan.jobs[j].frame] = &plan_json.at("jobs")[j];
+  const LocatorRoots roots = RootsOf(config);
+  std::vector<const PlannedJob*> first_job(plan.frames.size(), nullptr);
+  for (const PlannedJob& job : plan.jobs)
+    if (!first_job[job.frame]) first_job[job.frame] = &job;
   std::vector<FrameCostInput> costs;
   std::map<std::string, FrameCostInput> rendered;  // one parse per case part
   for (size_t i = 0; i < plan.frames.size(); ++i) {
     const PlannedFrame& frame = plan.frames[i];
-    const CaseSpec& c = plan.config.cases[frame.case_index];
+    const CaseSpec& c = config.cases[frame.case_index];
     if (c.kind != SourceKind::kRender) {
-      costs.push_back(first_job[i] ? LoadedFrameCost(*first_job[i]) : FrameCostInput{});
+      costs.push_back(first_job[i] ? LoadedFrameCost(plan, *first_job[i], roots)
+                                   : FrameCostInput{});
       continue;
     }
 #ifdef THIRDEYE_HAVE_RENDERER
-    const std::string part = frame.locator.value("part", "");
+    const std::string part = std::get<RenderedLocator>(frame.locator).part;
     const std::string key = c.name + "/" + part;
     if (!rendered.count(key)) rendered[key] = RenderedFrameCost(model, c, part);
     costs.push_back(rendered[key]);
@@ -149,7 +151,7 @@ std::vector<FrameCostInput> PlanFrameCosts(const Plan& plan, const nlohmann::jso
 CostEstimate EstimateShard(const Plan& plan, const std::vector<FrameCostInput>& frames,
                            const CostModel& model, const Shard& shard, int slots) {
   CostEstimate e;
-  const int evaluations = 1 + static_cast<int>(plan.config.evaluation.variants.size());
+  const int evaluations = 1 + static_cast<int>(plan.evaluation.variants.size());
   for (const PlannedFrame& f : plan.frames)
     if (shard.Owns(f)) {
       ++e.frames;
@@ -161,7 +163,7 @@ CostEstimate EstimateShard(const Plan& plan, const std::vector<FrameCostInput>& 
     const PlannedFrame& f = plan.frames[job.frame];
     if (!shard.Owns(f)) continue;
     seconds.push_back(
-        JobSeconds(model, frames[f.ordinal], plan.config.matchers[job.matcher].name, evaluations));
+        JobSeconds(model, frames[f.ordinal], plan.matchers[job.matcher].name, evaluations));
     e.job_core_s += seconds.back();
   }
   e.jobs = static_cast<int>(seconds.size());

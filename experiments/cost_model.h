@@ -67,7 +67,7 @@ struct CostEstimate {
 
 // The frames of a plan as the cost model sees them: render configs are
 // parsed, real sources opened (the first job of each frame names it).
-std::vector<FrameCostInput> PlanFrameCosts(const Plan& plan, const nlohmann::json& plan_json);
+std::vector<FrameCostInput> PlanFrameCosts(const ExperimentConfig& config, const Plan& plan);
 
 // The estimate for the frames of `shard` (all jobs, done or not) on `slots`.
 CostEstimate EstimateShard(const Plan& plan, const std::vector<FrameCostInput>& frames,

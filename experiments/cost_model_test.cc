@@ -65,7 +65,7 @@ TEST(CostModel, ShardEstimateSumsItsFramesAndSchedulesItsJobs) {
   const ExperimentConfig config = LoadExperimentConfig(testing::WriteConfig(
       thirdeye::testing::TempDir("cost_shard"), "e.yaml", testing::SyntheticExperimentYaml(2)));
   const Plan plan = MakePlan(config);
-  const std::vector<FrameCostInput> frames = PlanFrameCosts(plan, plan.ToJson());
+  const std::vector<FrameCostInput> frames = PlanFrameCosts(config, plan);
   ASSERT_EQ(frames.size(), 4u);
   EXPECT_EQ(frames[0].width, 96);
   EXPECT_EQ(frames[0].height, 72);

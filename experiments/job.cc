@@ -30,12 +30,22 @@ namespace thirdeye::experiments {
 
 namespace {
 
-std::string Str(const nlohmann::json& j, const char* key, const std::string& def = "") {
-  return j.contains(key) ? j.at(key).get<std::string>() : def;
+// A view-selection value, or `def` when the config left it out.
+std::string Str(const ViewSelection& v, const char* key, const std::string& def) {
+  const auto it = v.values.find(key);
+  return it == v.values.end() ? def : it->second;
 }
 
-int Int(const nlohmann::json& j, const char* key, int def) {
-  return j.contains(key) ? std::stoi(j.at(key).get<std::string>()) : def;
+int Int(const ViewSelection& v, const char* key, int def) {
+  const auto it = v.values.find(key);
+  if (it == v.values.end()) return def;
+  try {
+    size_t used = 0;
+    const int value = std::stoi(it->second, &used);
+    if (used == it->second.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw InputError("view '" + it->second + "' is not a number", {"", 0, key, ""});
 }
 
 // The faults of THIRDEYE_FAULT_INJECT, for the runner's isolation tests.
@@ -63,16 +73,20 @@ double CpuSeconds(const rusage& u) {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-PredictionErrorOptions OptionsFrom(const nlohmann::json& values) {
+PredictionErrorOptions OptionsFrom(const std::map<std::string, std::string>& values) {
   ParamSet params(PredictionErrorOptions::Specs());
-  for (const auto& [k, v] : values.items()) params.Set(k, v.get<std::string>(), "the evaluation");
+  for (const auto& [k, v] : values) params.Set(k, v, "the evaluation");
   return PredictionErrorOptions::FromParams(params);
 }
 
-nlohmann::json BaseRecord(const nlohmann::json& job) {
-  return {{"schema", "thirdeye_job"},    {"version", kRecordVersion}, {"id", job.at("id")},
-          {"key", job.at("key")},        {"case", job.at("case")},    {"frame", job.at("frame")},
-          {"matcher", job.at("matcher")}};
+nlohmann::json BaseRecord(const PlannedJob& job) {
+  return {{"schema", "thirdeye_job"},
+          {"version", kRecordVersion},
+          {"id", job.id},
+          {"key", job.key},
+          {"case", job.case_name},
+          {"frame", job.frame_id},
+          {"matcher", job.matcher_label}};
 }
 
 // Where N(t) and ground truth disagree, by cause (eval/disagreement.h), for
@@ -106,105 +120,90 @@ nlohmann::json ScoreDisagreement(const TripletFrame& frame, const cv::Mat& score
 
 }  // namespace
 
-std::unique_ptr<TripletSource> OpenLocatorSource(const nlohmann::json& locator) {
-  const std::string type = Str(locator, "type");
-  const std::string path = Str(locator, "path");
-  if (type == "triplet_dir") return OpenTripletDirectory(path);
-  if (type == "tsukuba") {
+std::unique_ptr<TripletSource> OpenLocatorSource(const FrameLocator& locator,
+                                                 const LocatorRoots& roots) {
+  if (const auto* l = std::get_if<TripletDirLocator>(&locator))
+    return OpenTripletDirectory(Resolve(l->dir, roots));
+  const auto* l = std::get_if<MiddleburyLocator>(&locator);
+  THIRDEYE_CHECK_MSG(l, "only real sources open as a TripletSource");
+  const std::string path = Resolve(l->dir, roots);
+  if (l->kind == SourceKind::kTsukuba) {
     TsukubaViews v;
-    v.ref = Int(locator, "ref", v.ref);
-    v.right = Int(locator, "right", v.right);
-    v.third = Int(locator, "third", v.third);
+    v.ref = Int(l->views, "ref", v.ref);
+    v.right = Int(l->views, "right", v.right);
+    v.third = Int(l->views, "third", v.third);
     return OpenTsukuba(path, v);
   }
-  if (type == "books2005") {
-    BooksViews v;
-    v.pair_dir = Str(locator, "pair", v.pair_dir);
-    v.third_view = Str(locator, "third_view", v.third_view);
-    v.third_dir = Str(locator, "third_dir", v.third_dir);
-    return OpenBooks2005(path, v);
-  }
-  throw InputError("frame locator of type '" + type + "' has no source");
+  BooksViews v;
+  v.pair_dir = Str(l->views, "pair", v.pair_dir);
+  v.third_view = Str(l->views, "third_view", v.third_view);
+  v.third_dir = Str(l->views, "third_dir", v.third_dir);
+  return OpenBooks2005(path, v);
 }
 
-TripletFrame LoadJobFrame(const std::string& out_dir, const nlohmann::json& job) {
-  const nlohmann::json& locator = job.at("locator");
-  const std::string type = Str(locator, "type");
-  const std::string frame_id = job.at("frame").get<std::string>();
+TripletFrame LoadJobFrame(const std::string& out_dir, const Plan& plan, const PlannedJob& job,
+                          const LocatorRoots& roots) {
+  const FrameLocator& locator = plan.FrameOf(job).locator;
   TripletFrame frame;
-  if (type == "render") {
-    const int index = locator.at("index").get<int>();
-    char dir_name[16];
-    std::snprintf(dir_name, sizeof dir_name, "%06d", index);
-    frame = LoadTripletFrame(
-        RenderedCaseDir(out_dir, job.at("case").get<std::string>(), Str(locator, "part")), dir_name,
-        /*with_depth=*/false);
-  } else if (type == "synthetic") {
+  if (const auto* r = std::get_if<RenderedLocator>(&locator)) {
+    frame = LoadTripletFrame(RenderedCaseDir(out_dir, job.case_name, r->part),
+                             FrameDirName(r->index), /*with_depth=*/false);
+  } else if (const auto* s = std::get_if<SyntheticLocator>(&locator)) {
     SyntheticTripletOptions o;
-    o.width = locator.at("width").get<int>();
-    o.height = locator.at("height").get<int>();
-    o.noise_stddev = locator.at("noise").get<double>();
-    o.seed = locator.at("seed").get<uint64_t>();
-    o.third_gain = locator.at("third_gain").get<double>();
+    o.width = s->width;
+    o.height = s->height;
+    o.noise_stddev = s->noise;
+    o.seed = s->seed;
+    o.third_gain = s->third_gain;
     frame = MakeSyntheticTriplet(o);
-  } else if (type == "triplet_dir") {
-    frame = LoadTripletFrame(Str(locator, "path"), frame_id, /*with_depth=*/false);
+  } else if (const auto* t = std::get_if<TripletDirLocator>(&locator)) {
+    frame = LoadTripletFrame(Resolve(t->dir, roots), job.frame_id, /*with_depth=*/false);
   } else {
-    frame = OpenLocatorSource(locator)->LoadFrame(0);
+    frame = OpenLocatorSource(locator, roots)->LoadFrame(0);
   }
-  frame.id = frame_id;
+  frame.id = job.frame_id;
   return frame;
 }
 
-nlohmann::json FailedRecord(const nlohmann::json& job, const std::string& reason) {
+nlohmann::json FailedRecord(const PlannedJob& job, const std::string& reason) {
   nlohmann::json r = BaseRecord(job);
   r["status"] = "failed";
   r["error"] = reason;
   return r;
 }
 
-void WriteRecord(const std::string& out_dir, const nlohmann::json& job,
-                 const nlohmann::json& record) {
+void WriteRecord(const std::string& out_dir, const PlannedJob& job, const nlohmann::json& record) {
   const std::string path = RecordPath(out_dir, job);
   fs::create_directories(fs::path(path).parent_path());
   WriteFileAtomically(path, record.dump(1) + "\n");
 }
 
-nlohmann::json ReadCurrentRecord(const std::string& out_dir, const nlohmann::json& job) {
+nlohmann::json ReadCurrentRecord(const std::string& out_dir, const PlannedJob& job) {
   std::ifstream in(RecordPath(out_dir, job));
   if (!in) return nullptr;
   try {
     nlohmann::json r = nlohmann::json::parse(in);
-    if (r.value("schema", "") == "thirdeye_job" && r.value("key", "") == job.at("key")) return r;
+    if (r.value("schema", "") == "thirdeye_job" && r.value("key", "") == job.key) return r;
   } catch (const nlohmann::json::exception&) {
     // A record that does not parse is not a result: the job runs again.
   }
   return nullptr;
 }
 
-const nlohmann::json& FindJob(const nlohmann::json& plan, const std::string& id) {
-  for (const auto& job : plan.at("jobs"))
-    if (job.at("id") == id) return job;
-  throw InputError("no job '" + id + "' in the plan");
-}
-
-nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
-                      const nlohmann::json& job) {
+nlohmann::json RunJob(const std::string& out_dir, const Plan& plan, const PlannedJob& job,
+                      const LocatorRoots& roots) {
   const auto t0 = std::chrono::steady_clock::now();
   rusage usage0{};
   getrusage(RUSAGE_SELF, &usage0);
   nlohmann::json record = BaseRecord(job);
-  const std::string id = job.at("id");
   try {
-    MaybeInjectFault(id);
-    const TripletFrame frame = LoadJobFrame(out_dir, job);
+    MaybeInjectFault(job.id);
+    const TripletFrame frame = LoadJobFrame(out_dir, plan, job, roots);
     if (!frame.HasThird())
       throw InputError("the frame has no third view: the prediction error needs one",
-                       {"", 0, "", id});
-    const nlohmann::json& m = plan.at("matchers").at(job.at("matcher_index").get<size_t>());
-    std::map<std::string, std::string> overrides;
-    for (const auto& [k, v] : m.at("overrides").items()) overrides[k] = v.get<std::string>();
-    const auto matcher = MatcherRegistry::Global().Create(m.at("name"), overrides);
+                       {"", 0, "", job.id});
+    const MatcherEntry& m = plan.matchers.at(job.matcher);
+    const auto matcher = MatcherRegistry::Global().Create(m.name, m.params);
 
     const auto m0 = std::chrono::steady_clock::now();
     const MatchResult result =
@@ -212,14 +211,13 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
     record["match_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
 
-    const nlohmann::json& evaluation = plan.at("evaluation");
-    const MapsScored maps =
-        ParseMapsScored(evaluation.at("maps").get<std::string>(), "evaluation.maps");
+    const EvaluationSpec& evaluation = plan.evaluation;
+    const MapsScored maps = evaluation.maps;
     record["maps"] = ToString(maps);
     // Every prediction error scores the map ground truth scores (evaluation.maps).
     const cv::Mat scored = MapForPredictionError(result.disparity, maps);
-    PredictionErrorOptions primary = OptionsFrom(evaluation.at("prediction_error"));
-    const bool example = job.value("example", false);
+    PredictionErrorOptions primary = OptionsFrom(evaluation.prediction_error);
+    const bool example = plan.FrameOf(job).example;
     // The masks also locate N(t)'s disagreements with ground truth pixel by pixel.
     primary.keep_images = example || frame.gt.HasDisparity();
     const PredictionErrorResult pe =
@@ -227,7 +225,7 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
     nlohmann::json pe_json = ToJson(pe);
     record["prediction_error"] = pe_json;
     nlohmann::json variants = nlohmann::json::object();
-    for (const auto& [name, values] : evaluation.at("variants").items())
+    for (const auto& [name, values] : evaluation.variants)
       variants[name] = ToJson(ComputePredictionError(frame.left, frame.third, scored,
                                                      frame.geometry, OptionsFrom(values)));
     record["variants"] = variants;
@@ -252,7 +250,7 @@ nlohmann::json RunJob(const std::string& out_dir, const nlohmann::json& plan,
     record["disparity_range"] = {frame.min_disparity, frame.max_disparity};
     record["size"] = {frame.left.cols, frame.left.rows};
 
-    if (plan.at("outputs").at("disparities").get<bool>()) {
+    if (plan.outputs.disparities) {
       const std::string path = DisparityPath(out_dir, job);
       fs::create_directories(fs::path(path).parent_path());
       WritePfm(path, result.disparity);

@@ -2,10 +2,18 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "core/testing.h"
+#include "experiments/job.h"
 #include "experiments/test_configs.h"
+#include "io/rig_io.h"
+#include "io/synthetic.h"
+#include "io/triplet.h"
+
+namespace fs = std::filesystem;
 
 namespace thirdeye::experiments {
 namespace {
@@ -85,7 +93,105 @@ TEST(Plan, JsonCarriesWhatAJobNeeds) {
   EXPECT_EQ(job.at("locator").at("type"), "synthetic");
   EXPECT_EQ(j.at("matchers").at(1).at("params").at("window"), "7");
   EXPECT_EQ(j.at("evaluation").at("variants").at("paper").at("tolerance"), "10");
-  EXPECT_EQ(RecordPath("/r", job), "/r/jobs/plain/000000/ssd-w7.json");
+  EXPECT_EQ(RecordPath("/r", plan.jobs.at(1)), "/r/jobs/plain/000000/ssd-w7.json");
+}
+
+TEST(Plan, KeysAreThoseOfEarlierVersionsSoOldRunsResume) {
+  // The fingerprint hashes every job id and key; this one is what thirdeye
+  // computed for this config before the typed plan and the round-trip
+  // parameter text, so run directories of those versions resume.
+  EXPECT_EQ(MakePlan(TinyConfig("plan_golden", 2)).fingerprint, "c484e186d28f7e6e");
+}
+
+TEST(Plan, ReadPlanReadsBackWhatToJsonWrote) {
+  const std::string dir = thirdeye::testing::TempDir("plan_round_trip");
+  const Plan plan = MakePlan(TinyConfig("plan_round_trip_config", 2));
+  std::ofstream(dir + "/plan.json") << plan.ToJson().dump(1);
+  const Plan back = ReadPlan(dir);
+  EXPECT_EQ(back.fingerprint, plan.fingerprint);
+  EXPECT_EQ(back.experiment, "tiny");
+  EXPECT_EQ(back.seed, 3u);
+  ASSERT_EQ(back.jobs.size(), plan.jobs.size());
+  ASSERT_EQ(back.frames.size(), plan.frames.size());
+  for (size_t i = 0; i < plan.jobs.size(); ++i) {
+    EXPECT_EQ(back.jobs[i].id, plan.jobs[i].id);
+    EXPECT_EQ(back.jobs[i].key, plan.jobs[i].key);
+    EXPECT_EQ(back.jobs[i].matcher, plan.jobs[i].matcher);
+    const PlannedFrame &f = back.FrameOf(back.jobs[i]), &g = plan.FrameOf(plan.jobs[i]);
+    EXPECT_EQ(f.ordinal, g.ordinal);
+    EXPECT_EQ(f.example, g.example);
+    EXPECT_EQ(LocatorJson(f.locator), LocatorJson(g.locator));
+  }
+  EXPECT_EQ(back.matchers.at(1).params.at("window"), "7");
+  EXPECT_EQ(back.evaluation.variants.at("paper").at("tolerance"), "10");
+  EXPECT_EQ(back.evaluation.maps, plan.evaluation.maps);
+  EXPECT_EQ(back.CaseFrames(1), plan.CaseFrames(1));
+  EXPECT_EQ(back.ToJson(), plan.ToJson());
+  EXPECT_EQ(&back.FindJob("noisy/000001/sad"), &back.jobs.at(6));
+  EXPECT_THROW(back.FindJob("noisy/000009/sad"), InputError);
+}
+
+TEST(Plan, ReadsThePlansOfCommittedRuns) {
+  // Written by earlier versions: locators without roots, paths rewritten by
+  // scripts/publish-results.sh.
+  for (const char* run : {"results/quick", "results/middlebury"}) {
+    const Plan plan = ReadPlan(std::string(THIRDEYE_SOURCE_DIR) + "/" + run);
+    EXPECT_FALSE(plan.jobs.empty()) << run;
+    for (const PlannedJob& job : plan.jobs)
+      EXPECT_EQ(job.id, job.case_name + "/" + job.frame_id + "/" + job.matcher_label);
+  }
+  const Plan middlebury = ReadPlan(std::string(THIRDEYE_SOURCE_DIR) + "/results/middlebury");
+  const auto* l = std::get_if<MiddleburyLocator>(&middlebury.frames.at(0).locator);
+  ASSERT_NE(l, nullptr);
+  EXPECT_EQ(l->dir.root, LocatorDir::Root::kAbsolute);
+  EXPECT_EQ(l->views.values.at("third"), "5");
+}
+
+TEST(Plan, BadPlansAreErrorsNamingTheFile) {
+  const std::string dir = thirdeye::testing::TempDir("plan_bad");
+  EXPECT_THROW(ReadPlan(dir), InputError);  // no plan.json
+  nlohmann::json j = MakePlan(TinyConfig("plan_bad_config", 1)).ToJson();
+  j["jobs"][0]["locator"]["type"] = "camera";
+  std::ofstream(dir + "/plan.json") << j.dump();
+  try {
+    ReadPlan(dir);
+    FAIL() << "an unknown locator type must be rejected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/plan.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("camera"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Plan, LocatorsNameDirectoriesRelativeToTheirRoots) {
+  // A triplet directory beside the config: relative to the config's directory.
+  const std::string dir = thirdeye::testing::TempDir("plan_roots");
+  const TripletFrame frame = MakeSyntheticTriplet({});
+  fs::create_directories(dir + "/triplets");
+  Rig rig;
+  rig.cameras = {{"left", frame.geometry.left, {}, {}, {}}};
+  rig.triplet = frame.geometry;
+  WriteRig(dir + "/triplets/rig.yaml", rig);
+  WriteTripletFrame(dir + "/triplets", 0, frame);
+  const std::string path =
+      WriteConfig(dir, "e.yaml",
+                  "thirdeye_experiment: 1\nname: r\nmatchers: [sad]\n"
+                  "cases:\n  - {name: t, source: triplet_dir, path: triplets}\n");
+  const ExperimentConfig config = LoadExperimentConfig(path);
+  const Plan plan = MakePlan(config);
+  const nlohmann::json locator = plan.ToJson().at("jobs").at(0).at("locator");
+  EXPECT_EQ(locator.at("root"), "config");
+  EXPECT_EQ(locator.at("path"), "triplets");
+  // Every path in plan.json is relative (to a root or the working directory).
+  EXPECT_FALSE(fs::path(plan.ToJson().at("config").get<std::string>()).is_absolute());
+  EXPECT_FALSE(fs::path(locator.at("path").get<std::string>()).is_absolute());
+  const LocatorRoots roots = RootsOf(config);
+  EXPECT_EQ(Resolve(std::get<TripletDirLocator>(plan.frames[0].locator).dir, roots),
+            dir + "/triplets");
+  EXPECT_EQ(LoadJobFrame("", plan, plan.jobs[0], roots).left.size(), frame.left.size());
+  // A data-root path needs the data root.
+  EXPECT_EQ(Resolve({LocatorDir::Root::kData, "a/b"}, {"/data", "/cfg"}), "/data/a/b");
+  EXPECT_THROW(Resolve({LocatorDir::Root::kData, "a/b"}, {"", "/cfg"}), InputError);
+  EXPECT_EQ(Resolve({LocatorDir::Root::kAbsolute, "/x/y"}, {"/data", "/cfg"}), "/x/y");
 }
 
 }  // namespace

@@ -65,13 +65,6 @@ std::vector<double> RankBy(const std::vector<double>& values, bool higher_is_bet
   return out;
 }
 
-// A plan from before `evaluation.maps` filled holes for ground truth only (or not at all).
-MapsScored MapsOfPlan(const nlohmann::json& evaluation) {
-  if (evaluation.contains("maps"))
-    return ParseMapsScored(evaluation.at("maps").get<std::string>(), "evaluation.maps");
-  return evaluation.value("fill_holes", true) ? MapsScored::kMixed : MapsScored::kRaw;
-}
-
 void WriteText(const fs::path& path, const std::string& text) {
   WriteFileAtomically(path.string(), text);
 }
@@ -80,16 +73,15 @@ void WriteText(const fs::path& path, const std::string& text) {
 
 ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const ReportOptions& options) {
   if (run_dirs.empty()) throw InputError("report: no run directory given");
-  std::vector<nlohmann::json> plans;
-  for (const auto& d : run_dirs) plans.push_back(ReadPlanJson(d));
+  std::vector<Plan> plans;
+  for (const auto& d : run_dirs) plans.push_back(ReadPlan(d));
   for (size_t i = 1; i < plans.size(); ++i)
-    if (plans[i].at("fingerprint") != plans[0].at("fingerprint"))
+    if (plans[i].fingerprint != plans[0].fingerprint)
       throw InputError("the runs are of different plans (" + run_dirs[0] + " has " +
-                           plans[0].at("fingerprint").get<std::string>() + ", " + run_dirs[i] +
-                           " has " + plans[i].at("fingerprint").get<std::string>() +
-                           "): merge only shards of one config",
+                           plans[0].fingerprint + ", " + run_dirs[i] + " has " +
+                           plans[i].fingerprint + "): merge only shards of one config",
                        {run_dirs[i], 0, "", ""});
-  const nlohmann::json& plan = plans[0];
+  const Plan& plan = plans[0];
   ReportSummary summary;
   summary.out_dir = options.out_dir.empty() ? run_dirs[0] : options.out_dir;
   const fs::path out = summary.out_dir;
@@ -97,16 +89,15 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
 
   std::vector<std::string> cases, lightings, matchers;
   std::map<std::string, std::vector<std::string>> case_frames;
-  for (const auto& c : plan.at("cases")) {
-    cases.push_back(c.at("name"));
-    lightings.push_back(c.value("lighting", c.at("name").get<std::string>()));
-    case_frames[cases.back()] = c.at("frames").get<std::vector<std::string>>();
+  for (size_t c = 0; c < plan.cases.size(); ++c) {
+    cases.push_back(plan.cases[c].name);
+    lightings.push_back(plan.cases[c].lighting);
+    case_frames[cases.back()] = plan.CaseFrames(c);
   }
-  for (const auto& m : plan.at("matchers")) matchers.push_back(m.at("label"));
+  for (const auto& m : plan.matchers) matchers.push_back(m.label);
   std::vector<std::string> variant_names;
-  for (const auto& [name, v] : plan.at("evaluation").at("variants").items())
-    variant_names.push_back(name);
-  const uint64_t seed = plan.value("seed", uint64_t{1});
+  for (const auto& [name, v] : plan.evaluation.variants) variant_names.push_back(name);
+  const uint64_t seed = plan.seed;
 
   // Gather the records: the first directory holding a current ok record wins.
   std::map<std::pair<std::string, std::string>, Series> series;  // (case, matcher)
@@ -124,7 +115,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   bool any_gt = false;
   std::set<std::string> gt_cases;
   std::map<std::string, report::DisagreementTotals> disagreement;  // by case
-  for (const auto& job : plan.at("jobs")) {
+  for (const PlannedJob& job : plan.jobs) {
     ++summary.jobs;
     nlohmann::json record;
     std::string from_dir;
@@ -137,7 +128,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       }
       if (record.value("status", "") == "ok") break;
     }
-    const std::string c = job.at("case"), m = job.at("matcher"), f = job.at("frame");
+    const std::string &c = job.case_name, &m = job.matcher_label, &f = job.frame_id;
     const auto& ids = case_frames[c];
     const size_t fi = std::find(ids.begin(), ids.end(), f) - ids.begin();
     std::string status = record.is_null() ? "missing" : record.value("status", "failed");
@@ -159,7 +150,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       s.peak_rss_mb.push_back(JsonNumber(record, "peak_rss_mb"));
       // Example images of merged shards live in their own directories.
       const fs::path ex = ExampleDir(from_dir, job);
-      if (job.value("example", false) && fs::exists(ex) &&
+      if (plan.FrameOf(job).example && fs::exists(ex) &&
           fs::weakly_canonical(from_dir) != fs::weakly_canonical(out)) {
         const fs::path dest = ExampleDir(out.string(), job);
         fs::create_directories(dest.parent_path());
@@ -170,7 +161,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       ++summary.missing;
     } else {
       ++summary.failed;
-      failures.push_back({{"id", job.at("id")}, {"error", record.value("error", "")}});
+      failures.push_back({{"id", job.id}, {"error", record.value("error", "")}});
     }
     const Series& s = series[{c, m}];
     frames_csv += CsvField(c) + "," + CsvField(f) + "," + std::to_string(fi) + "," + CsvField(m) +
@@ -318,7 +309,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   std::vector<std::string> metric_names = {"primary"};
   metric_names.insert(metric_names.end(), variant_names.begin(), variant_names.end());
   report::ReportData data;
-  data.experiment = plan.at("experiment");
+  data.experiment = plan.experiment;
   data.cases = cases;
   data.lightings = lightings;
   data.matchers = matchers;
@@ -327,8 +318,8 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   data.case_frames = case_frames;
   data.series = series;
   data.seed = seed;
-  data.maps = MapsOfPlan(plan.at("evaluation"));
-  data.decisive_gap = plan.at("evaluation").value("decisive_gap", data.decisive_gap);
+  data.maps = plan.evaluation.maps;
+  data.decisive_gap = plan.evaluation.decisive_gap;
   const report::ValidationSection validation = report::BuildValidation(data);
   const auto verdicts = report::BuildVerdicts(data, validation);
   const report::DisagreementSection disagreement_section =
@@ -378,7 +369,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   }
 
   // ---- Files.
-  const std::string experiment = plan.at("experiment");
+  const std::string& experiment = plan.experiment;
   std::string status_line = std::to_string(summary.ok) + " of " + std::to_string(summary.jobs) +
                             " jobs finished, " + std::to_string(summary.failed) + " failed, " +
                             std::to_string(summary.missing) + " not run yet.\n";
@@ -433,7 +424,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
     WriteText(out / "failures.md", f);
   }
   nlohmann::json summary_json = {
-      {"experiment", experiment}, {"fingerprint", plan.at("fingerprint")},
+      {"experiment", experiment}, {"fingerprint", plan.fingerprint},
       {"jobs", summary.jobs},     {"ok", summary.ok},
       {"failed", summary.failed}, {"missing", summary.missing},
       {"cases", cases},           {"matchers", matchers},
@@ -442,7 +433,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   WriteText(out / "summary.json", summary_json.dump(1) + "\n");
 
   // ---- Plots (matplotlib), then the page that shows everything.
-  if (options.plots && plan.at("outputs").value("plots", true)) {
+  if (options.plots && plan.outputs.plots) {
     std::string script;
     try {
       script = report::FindPlotScript(options.plot_script);
@@ -472,9 +463,8 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       "img{max-width:100%}figure{display:inline-block;margin:4px;text-align:center;font-size:"
       "small}figure img{width:220px}.ex "
       "td{vertical-align:top}</style></head><body>\n<h1>thirdeye: " +
-      HtmlEscape(experiment) + "</h1>\n<p>" + HtmlEscape(plan.value("description", "")) +
-      "</p>\n<p>" + HtmlEscape(status_line) + " Plan " +
-      HtmlEscape(plan.at("fingerprint").get<std::string>()) + ".</p>\n";
+      HtmlEscape(experiment) + "</h1>\n<p>" + HtmlEscape(plan.description) + "</p>\n<p>" +
+      HtmlEscape(status_line) + " Plan " + HtmlEscape(plan.fingerprint) + ".</p>\n";
   html += report::VerdictHtml(data, verdicts);
   html += "<h2>Table 1: m<sub>N</sub> and &sigma;<sup>2</sup> of N(t)</h2>\n" + t1.Html() + "<p>" +
           HtmlEscape(table1_note) + "</p>\n";
@@ -496,9 +486,9 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
   }
   if (!variant_names.empty()) html += "<h2>Prediction-error variants</h2>\n" + var.Html();
   html += "<h2>Examples</h2>\n";
-  for (const auto& job : plan.at("jobs")) {
-    if (!job.value("example", false) || job.at("matcher_index").get<size_t>() != 0) continue;
-    const std::string c = job.at("case"), f = job.at("frame");
+  for (const PlannedJob& job : plan.jobs) {
+    if (!plan.FrameOf(job).example || job.matcher != 0) continue;
+    const std::string &c = job.case_name, &f = job.frame_id;
     const fs::path frame_dir = fs::path(ExampleDir(out.string(), job)).parent_path();
     const std::string rel = "examples/" + c + "/" + f + "/";
     html += "<h3>" + HtmlEscape(c) + ", frame " + HtmlEscape(f) + "</h3>\n<div>";

@@ -102,27 +102,25 @@ std::string DisagreementMarkdown(const ReportData& data, const DisagreementSecti
          Describe(data.maps) + ".\n";
 }
 
-std::string DisagreementHtml(const DisagreementSection& s, const nlohmann::json& plan,
+std::string DisagreementHtml(const DisagreementSection& s, const Plan& plan,
                              const std::string& out_dir,
                              const std::map<std::string, std::string>& matcher_of_case) {
   std::string html = "<h2>Where N(t) and ground truth disagree, pixel by pixel</h2>\n" +
                      s.by_case.Html() + s.by_kind.Html() + "<p>" + HtmlEscape(kNotes) + "</p>\n";
   std::set<std::string> shown;
-  for (const auto& job : plan.at("jobs")) {
-    const std::string c = job.at("case"), m = job.at("matcher");
+  for (const PlannedJob& job : plan.jobs) {
+    const std::string &c = job.case_name, &m = job.matcher_label;
     const auto it = matcher_of_case.find(c);
-    if (!job.value("example", false) || it == matcher_of_case.end() || it->second != m ||
+    if (!plan.FrameOf(job).example || it == matcher_of_case.end() || it->second != m ||
         shown.count(c))
       continue;
     const fs::path picture = fs::path(ExampleDir(out_dir, job)) / "disagreement.png";
     if (!fs::exists(picture)) continue;
     shown.insert(c);
-    const std::string rel =
-        "examples/" + c + "/" + job.at("frame").get<std::string>() + "/" + m + "/disagreement.png";
+    const std::string rel = "examples/" + c + "/" + job.frame_id + "/" + m + "/disagreement.png";
     html += "<figure style='display:block'><img style='width:auto;max-width:100%' src='" + rel +
             "'><figcaption>" +
-            HtmlEscape(c + ", frame " + job.at("frame").get<std::string>() + ", " + m +
-                       " (the best by N(t) here)") +
+            HtmlEscape(c + ", frame " + job.frame_id + ", " + m + " (the best by N(t) here)") +
             "</figcaption></figure>\n";
   }
   return html;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "eval/disagreement.h"
+#include "experiments/plan.h"
 #include "experiments/report_parts.h"
 
 namespace thirdeye::experiments::report {
@@ -40,7 +41,7 @@ DisagreementSection BuildDisagreement(const ReportData& data,
 std::string DisagreementMarkdown(const ReportData& data, const DisagreementSection& s);
 // The section of index.html: the tables, then per case the picture of its
 // example frame for `matcher_of_case` (its N(t) winner), where one was written.
-std::string DisagreementHtml(const DisagreementSection& s, const nlohmann::json& plan,
+std::string DisagreementHtml(const DisagreementSection& s, const Plan& plan,
                              const std::string& out_dir,
                              const std::map<std::string, std::string>& matcher_of_case);
 

@@ -56,9 +56,9 @@ TEST_F(ExperimentRun, RunsEveryJobOnceAndResumes) {
   EXPECT_EQ(again.already_done, 12);
 
   // A lost record and a corrupt one are run again; nothing else is.
-  const nlohmann::json plan = ReadPlanJson(out);
-  fs::remove(RecordPath(out, plan.at("jobs").at(2)));
-  std::ofstream(RecordPath(out, plan.at("jobs").at(5))) << "{\"schema\": \"thirdeye_jo";
+  const Plan plan = ReadPlan(out);
+  fs::remove(RecordPath(out, plan.jobs.at(2)));
+  std::ofstream(RecordPath(out, plan.jobs.at(5))) << "{\"schema\": \"thirdeye_jo";
   EXPECT_EQ(Run(out).ran, 2);
 }
 
@@ -71,10 +71,10 @@ TEST_F(ExperimentRun, TablesFollowFromTheRecords) {
   EXPECT_EQ(s.ok, 12);
   EXPECT_EQ(s.failed + s.missing, 0);
   // m_N of (plain, sad) is the mean of its three records' N(t).
-  const nlohmann::json plan = ReadPlanJson(out);
+  const Plan plan = ReadPlan(out);
   double sum = 0;
-  for (const auto& job : plan.at("jobs"))
-    if (job.at("case") == "plain" && job.at("matcher") == "sad")
+  for (const auto& job : plan.jobs)
+    if (job.case_name == "plain" && job.matcher_label == "sad")
       sum +=
           ReadCurrentRecord(out, job).at("prediction_error").at("accurate_percent").get<double>();
   const std::string csv = Slurp(fs::path(out) / "table1.csv");
@@ -106,8 +106,8 @@ TEST_F(ExperimentRun, ValidationOpensWithAVerdictAndExplainsDisagreements) {
   ro.plots = false;
   WriteReport({out}, ro);
   // Every record says which map it scored and where N(t) and ground truth disagree.
-  const nlohmann::json plan = ReadPlanJson(out);
-  const nlohmann::json record = ReadCurrentRecord(out, plan.at("jobs").at(0));
+  const Plan plan = ReadPlan(out);
+  const nlohmann::json record = ReadCurrentRecord(out, plan.jobs.at(0));
   EXPECT_EQ(record.at("maps"), "filled");
   const nlohmann::json& d = record.at("disagreement");
   int64_t disagreeing = 0;
@@ -186,8 +186,8 @@ TEST_F(ExperimentRun, FailedJobsAreRecordedAndRetriedOnRequest) {
   Run(out);
   // Crashes and time limits need worker processes (tests/app/run_test.cc);
   // here a failed record stands in for one.
-  const nlohmann::json plan = ReadPlanJson(out);
-  const nlohmann::json& job = plan.at("jobs").at(0);
+  const Plan plan = ReadPlan(out);
+  const PlannedJob& job = plan.jobs.at(0);
   WriteRecord(out, job, FailedRecord(job, "injected failure"));
   ReportOptions ro;
   ro.plots = false;

@@ -65,14 +65,11 @@ std::string Machine() {
   return std::string(host) + ", " + std::to_string(HardwareThreads()) + " threads, " + model;
 }
 
-std::string StampPath(const std::string& dir, const PlannedFrame& frame) {
-  char name[16];
-  std::snprintf(name, sizeof name, "%06d", frame.locator.at("index").get<int>());
-  return (fs::path(dir) / "frames" / name / "render_key").string();
+std::string StampPath(const std::string& dir, const RenderedLocator& frame) {
+  return (fs::path(dir) / "frames" / FrameDirName(frame.index) / "render_key").string();
 }
 
-std::string UtcNow() {
-  const std::time_t t = std::time(nullptr);
+std::string Utc(std::time_t t) {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
@@ -80,19 +77,21 @@ std::string UtcNow() {
 
 // Renders the frames of `case_index` owned by the shard whose cache stamp is
 // missing or stale. A frame that fails to render fails its jobs, not the run.
-int RenderCase(const Plan& plan, size_t case_index, const Shard& shard, const std::string& out_dir,
+int RenderCase(const ExperimentConfig& config, const Plan& plan, size_t case_index,
+               const Shard& shard, const std::string& out_dir,
                std::map<size_t, std::string>& failed_frames) {
-  const CaseSpec& c = plan.config.cases[case_index];
+  const CaseSpec& c = config.cases[case_index];
   int rendered = 0;
   for (const RenderPart& part : c.parts) {
     const std::string dir = RenderedCaseDir(out_dir, c.name, part.name);
     std::vector<size_t> todo;
     for (size_t f = 0; f < plan.frames.size(); ++f) {
       const PlannedFrame& frame = plan.frames[f];
-      if (frame.case_index != case_index || !shard.Owns(frame) ||
-          frame.locator.value("part", "") != part.name)
+      const auto* locator = std::get_if<RenderedLocator>(&frame.locator);
+      if (frame.case_index != case_index || !shard.Owns(frame) || !locator ||
+          locator->part != part.name)
         continue;
-      if (ReadText(StampPath(dir, frame)) != frame.key) todo.push_back(f);
+      if (ReadText(StampPath(dir, *locator)) != frame.key) todo.push_back(f);
     }
     if (todo.empty()) continue;
 #ifdef THIRDEYE_HAVE_RENDERER
@@ -105,11 +104,11 @@ int RenderCase(const Plan& plan, size_t case_index, const Shard& shard, const st
                       static_cast<int64_t>(todo.size()));
     for (size_t f : todo) {
       const PlannedFrame& frame = plan.frames[f];
+      const auto& locator = std::get<RenderedLocator>(frame.locator);
       try {
-        WriteTripletFrame(dir, frame.locator.at("index").get<int>(),
-                          renderer.RenderFrame(frame.locator.at("index").get<int>()));
+        WriteTripletFrame(dir, locator.index, renderer.RenderFrame(locator.index));
         // Written last: a frame interrupted half-way is rendered again.
-        WriteFileAtomically(StampPath(dir, frame), frame.key);
+        WriteFileAtomically(StampPath(dir, locator), frame.key);
       } catch (const std::exception& e) {
         failed_frames[f] = std::string("rendering failed: ") + e.what();
         spdlog::error("case {} frame {}: {}", c.name, frame.id, e.what());
@@ -128,7 +127,7 @@ int RenderCase(const Plan& plan, size_t case_index, const Shard& shard, const st
 
 struct Running {
   pid_t pid;
-  const nlohmann::json* job;
+  const PlannedJob* job;
   Clock::time_point start;
   bool timed_out = false;
 };
@@ -212,10 +211,10 @@ double SlowestShard(const Plan& plan, const std::vector<FrameCostInput>& frames,
 
 // The cost model's estimate: the whole plan, its wall time on N one-job
 // shards, and this shard with its concurrent jobs (the time a Slurm task needs).
-void PrintEstimate(const Plan& plan, const nlohmann::json& plan_json, const Shard& shard,
+void PrintEstimate(const ExperimentConfig& config, const Plan& plan, const Shard& shard,
                    int slots) {
   const CostModel& model = MeasuredCostModel();
-  const std::vector<FrameCostInput> frames = PlanFrameCosts(plan, plan_json);
+  const std::vector<FrameCostInput> frames = PlanFrameCosts(config, plan);
   const CostEstimate all = EstimateShard(plan, frames, model, Shard{}, 1);
   std::printf(
       "estimate (experiments/cost_model.cc, measured on results/quick, results/middlebury and "
@@ -240,27 +239,31 @@ void PrintEstimate(const Plan& plan, const nlohmann::json& plan_json, const Shar
 }  // namespace
 
 std::vector<std::string> WorkerCommand(const std::string& worker, int threads,
-                                       const std::string& out_dir, const std::string& job_id) {
-  return {worker,    "--threads",   std::to_string(threads),
-          "--quiet", "--log-level", "warn",
-          "run-job", out_dir,       job_id};
+                                       const std::string& out_dir, const std::string& job_id,
+                                       const LocatorRoots& roots) {
+  std::vector<std::string> argv = {worker,         "--threads",     std::to_string(threads),
+                                   "--quiet",      "--log-level",   "warn",
+                                   "run-job",      out_dir,         job_id,
+                                   "--config-dir", roots.config_dir};
+  if (!roots.data_root.empty()) argv.insert(argv.end(), {"--data", roots.data_root});
+  return argv;
 }
 
 RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& options) {
   const auto t0 = Clock::now();
+  const std::time_t started = std::time(nullptr);
   const Plan plan = MakePlan(config);
-  const nlohmann::json plan_json = plan.ToJson();
+  const LocatorRoots roots = RootsOf(config);
   const std::string& out = options.out_dir;
   RunSummary summary;
   summary.planned_jobs = static_cast<int>(plan.jobs.size());
 
   // Which jobs are this shard's, and which of those still need to run.
-  std::vector<const nlohmann::json*> owned;
-  for (const auto& job : plan_json.at("jobs"))
-    if (job.at("ordinal").get<int>() % options.shard.count == options.shard.index - 1)
-      owned.push_back(&job);
+  std::vector<const PlannedJob*> owned;
+  for (const auto& job : plan.jobs)
+    if (options.shard.Owns(plan.FrameOf(job))) owned.push_back(&job);
   summary.owned_jobs = static_cast<int>(owned.size());
-  std::vector<const nlohmann::json*> todo;
+  std::vector<const PlannedJob*> todo;
   for (const auto* job : owned) {
     const nlohmann::json record = ReadCurrentRecord(out, *job);
     const bool done =
@@ -286,8 +289,8 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
     std::printf("\nshard %s: %d jobs, %d done, %zu to run, into %s\n",
                 options.shard.ToString().c_str(), summary.owned_jobs, summary.already_done,
                 todo.size(), out.c_str());
-    PrintEstimate(plan, plan_json, options.shard, Slots(options, config.runner));
-    for (const auto* job : todo) std::printf("  %s\n", job->at("id").get<std::string>().c_str());
+    PrintEstimate(config, plan, options.shard, Slots(options, config.runner));
+    for (const auto* job : todo) std::printf("  %s\n", job->id.c_str());
     return summary;
   }
 
@@ -296,27 +299,29 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
   if (ec) throw InputError("cannot create the output directory: " + ec.message(), {out, 0, "", ""});
   const fs::path plan_path = fs::path(out) / "plan.json";
   if (fs::exists(plan_path)) {
-    const nlohmann::json previous = ReadPlanJson(out);
-    if (previous.value("fingerprint", "") != plan.fingerprint)
+    std::string previous;
+    try {
+      previous = ReadPlan(out).fingerprint;
+    } catch (const InputError& e) {
+      spdlog::warn("{}; it is replaced", e.what());
+    }
+    if (!previous.empty() && previous != plan.fingerprint)
       spdlog::warn(
           "{} holds a different plan (the config or thirdeye changed): jobs whose settings "
           "changed run again, records of the old plan are kept but not reported",
           plan_path.string());
   }
-  WriteFileAtomically(plan_path.string(), plan_json.dump(1) + "\n");
+  WriteFileAtomically(plan_path.string(), plan.ToJson().dump(1) + "\n");
   spdlog::info("experiment {}: shard {}, {} of {} jobs to run ({} already done)", config.name,
                options.shard.ToString(), todo.size(), summary.owned_jobs, summary.already_done);
 
   // Render what the remaining jobs need.
   std::map<size_t, std::string> failed_frames;
-  std::map<std::string, size_t> frame_of_job;
-  for (size_t j = 0; j < plan.jobs.size(); ++j) frame_of_job[plan.jobs[j].id] = plan.jobs[j].frame;
   std::vector<bool> case_needed(config.cases.size(), false);
-  for (const auto* job : todo)
-    case_needed[plan.frames[frame_of_job.at(job->at("id"))].case_index] = true;
+  for (const auto* job : todo) case_needed[plan.FrameOf(*job).case_index] = true;
   for (size_t c = 0; c < config.cases.size(); ++c)
     if (case_needed[c] && config.cases[c].kind == SourceKind::kRender)
-      summary.rendered_frames += RenderCase(plan, c, options.shard, out, failed_frames);
+      summary.rendered_frames += RenderCase(config, plan, c, options.shard, out, failed_frames);
 
   const RunnerSpec& limits = config.runner;
   const int slots = Slots(options, limits);
@@ -330,9 +335,9 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
     progress.Advance();
   };
 
-  std::deque<const nlohmann::json*> queue;
+  std::deque<const PlannedJob*> queue;
   for (const auto* job : todo) {
-    const auto bad = failed_frames.find(frame_of_job.at(job->at("id")));
+    const auto bad = failed_frames.find(job->frame);
     if (bad != failed_frames.end()) {
       const nlohmann::json record = FailedRecord(*job, bad->second);
       WriteRecord(out, *job, record);
@@ -343,14 +348,15 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
   }
 
   if (options.worker.empty()) {
-    for (const auto* job : queue) finished(RunJob(out, plan_json, *job));
+    for (const auto* job : queue) finished(RunJob(out, plan, *job, roots));
   } else {
     std::vector<Running> running;
     while (!queue.empty() || !running.empty()) {
       while (!queue.empty() && static_cast<int>(running.size()) < slots) {
-        const nlohmann::json* job = queue.front();
+        const PlannedJob* job = queue.front();
         queue.pop_front();
-        const auto argv = WorkerCommand(options.worker, limits.threads_per_job, out, job->at("id"));
+        const auto argv =
+            WorkerCommand(options.worker, limits.threads_per_job, out, job->id, roots);
         running.push_back(
             {SpawnWorker(argv, LogPath(out, *job), limits.memory_limit_mb), job, Clock::now()});
       }
@@ -388,7 +394,8 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
   summary.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const nlohmann::json run = {{"command", options.command_line},
                               {"shard", options.shard.ToString()},
-                              {"started_utc", UtcNow()},
+                              {"started_utc", Utc(started)},
+                              {"finished_utc", Utc(std::time(nullptr))},
                               {"seconds", summary.seconds},
                               {"jobs_owned", summary.owned_jobs},
                               {"jobs_already_done", summary.already_done},
@@ -401,8 +408,8 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
   const fs::path runs = fs::path(out) / "runs";
   fs::create_directories(runs);
   char name[96];
-  std::snprintf(name, sizeof name, "%s-shard-%d-of-%d.json", UtcNow().c_str(), options.shard.index,
-                options.shard.count);
+  std::snprintf(name, sizeof name, "%s-shard-%d-of-%d.json", Utc(started).c_str(),
+                options.shard.index, options.shard.count);
   WriteFileAtomically((runs / name).string(), run.dump(1) + "\n");
   spdlog::info("experiment {}: {} jobs ran ({} failed) in {:.1f} s", config.name, summary.ran,
                summary.failed, summary.seconds);

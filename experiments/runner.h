@@ -38,7 +38,10 @@ struct RunSummary {
 RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& options);
 
 // Builds the worker command line (exposed for tests).
+// The worker learns where the plan's locator roots are on this machine from
+// its command line, so plan.json names none.
 std::vector<std::string> WorkerCommand(const std::string& worker, int threads,
-                                       const std::string& out_dir, const std::string& job_id);
+                                       const std::string& out_dir, const std::string& job_id,
+                                       const LocatorRoots& roots);
 
 }  // namespace thirdeye::experiments

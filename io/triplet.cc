@@ -60,13 +60,13 @@ void TripletFrame::Validate() const {
   check_map(gt.visible_third, "visible_third");
 }
 
-namespace {
-
 std::string FrameDirName(int index) {
   std::ostringstream s;
   s << std::setw(6) << std::setfill('0') << index;
   return s.str();
 }
+
+namespace {
 
 // One frame directory (left/right/third.png, gt/, frame.yaml) of a triplet directory.
 TripletFrame LoadFrameDirectory(const fs::path& fdir, const std::string& id,

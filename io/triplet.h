@@ -52,6 +52,10 @@ class TripletSource {
   virtual TripletFrame LoadFrame(size_t index) const = 0;
 };
 
+// The directory name of frame `index` of a triplet directory ("000042"), also
+// the id of that frame.
+std::string FrameDirName(int index);
+
 // A thirdeye triplet directory:
 //   DIR/rig.yaml                                  (with its `triplet:` section)
 //   DIR/frames/NNNNNN/{left,right,third}.png

@@ -88,16 +88,19 @@ void AddRunCommands(CLI::App& app, int argc, char** argv) {
 
   struct JobArgs {
     std::string dir, id;
+    experiments::LocatorRoots roots;
   };
   auto j = std::make_shared<JobArgs>();
   CLI::App* job = app.add_subcommand("run-job", "Run one job of a planned run (used by run)");
   job->group("");  // internal: hidden from --help
   job->add_option("dir", j->dir, "run directory")->required();
   job->add_option("id", j->id, "job id")->required();
+  // Where the plan's locator roots are on this machine (plan.json names none).
+  job->add_option("--data", j->roots.data_root, "data root of the run");
+  job->add_option("--config-dir", j->roots.config_dir, "directory of the experiment config");
   job->callback([j] {
-    const nlohmann::json plan = experiments::ReadPlanJson(j->dir);
-    const nlohmann::json record =
-        experiments::RunJob(j->dir, plan, experiments::FindJob(plan, j->id));
+    const experiments::Plan plan = experiments::ReadPlan(j->dir);
+    const nlohmann::json record = experiments::RunJob(j->dir, plan, plan.FindJob(j->id), j->roots);
     if (record.value("status", "") != "ok")
       spdlog::error("{}: {}", j->id, record.value("error", ""));
     ExitCode() = 0;  // the record says how it went
