@@ -10,5 +10,5 @@ if(THIRDEYE_BUILD_TESTS)
 endif()
 
 thirdeye_add_test(core_test
-  SOURCES camera_test.cc disparity_ops_test.cc rig_test.cc image_test.cc
+  SOURCES camera_test.cc disparity_ops_test.cc rig_test.cc image_test.cc params_test.cc
   DEPS thirdeye_core)

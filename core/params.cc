@@ -1,5 +1,7 @@
 #include "core/params.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -24,6 +26,31 @@ ParamSpec ParamSpec::Choice(std::string name, std::string def, std::vector<std::
           std::move(choices)};
 }
 
+namespace {
+
+// The shortest text that reads back as `x`, in printf's %g style. A value
+// that 6 significant digits already hold prints as %g (what ostream gives), so
+// the text of every such value, and the job keys built from it, stay as they
+// were; only values needing more digits get them.
+std::string RoundTripText(double x) {
+  char buf[64];
+  if (!std::isfinite(x)) {
+    std::ostringstream s;
+    s << x;
+    return s.str();
+  }
+  // The shortest round-trip digits, counted from the scientific form "d.ddde+XX".
+  const auto shortest = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::scientific);
+  const std::string sci(buf, shortest.ptr);
+  int digits = 0;
+  for (char c : sci.substr(0, sci.find('e'))) digits += std::isdigit(static_cast<unsigned char>(c));
+  const auto r =
+      std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, std::max(6, digits));
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
+
 std::string ParamValueToString(const ParamValue& v) {
   std::ostringstream s;
   std::visit(
@@ -31,6 +58,8 @@ std::string ParamValueToString(const ParamValue& v) {
         using T = std::decay_t<decltype(x)>;
         if constexpr (std::is_same_v<T, bool>)
           s << (x ? "true" : "false");
+        else if constexpr (std::is_same_v<T, double>)
+          s << RoundTripText(x);
         else
           s << x;
       },

@@ -103,6 +103,17 @@ TEST(Plan, KeysAreThoseOfEarlierVersionsSoOldRunsResume) {
   EXPECT_EQ(MakePlan(TinyConfig("plan_golden", 2)).fingerprint, "c484e186d28f7e6e");
 }
 
+TEST(Plan, ParameterValuesBeyondSixDigitsGetTheirOwnKeys) {
+  const std::string path =
+      WriteConfig(thirdeye::testing::TempDir("plan_digits"), "e.yaml", SyntheticExperimentYaml());
+  LoadOptions a, b;
+  a.overrides = {"evaluation.prediction_error.tolerance=8.0000001"};
+  b.overrides = {"evaluation.prediction_error.tolerance=8.0000002"};
+  const Plan pa = MakePlan(LoadExperimentConfig(path, a));
+  const Plan pb = MakePlan(LoadExperimentConfig(path, b));
+  for (size_t i = 0; i < pa.jobs.size(); ++i) EXPECT_NE(pa.jobs[i].key, pb.jobs[i].key);
+}
+
 TEST(Plan, ReadPlanReadsBackWhatToJsonWrote) {
   const std::string dir = thirdeye::testing::TempDir("plan_round_trip");
   const Plan plan = MakePlan(TinyConfig("plan_round_trip_config", 2));
