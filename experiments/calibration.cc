@@ -10,20 +10,16 @@
 
 namespace thirdeye::experiments {
 
-nlohmann::json ScoreCalibrationSpread(const nlohmann::json& job, const nlohmann::json& evaluation,
-                                      const TripletFrame& frame, const cv::Mat& scored,
-                                      const PredictionErrorOptions& primary) {
-  const nlohmann::json& locator = job.at("locator");
-  if (locator.value("type", "") != "triplet_dir") return nullptr;
+nlohmann::json ScoreCalibrationSpread(const FrameLocator& locator, const LocatorRoots& roots,
+                                      const EvaluationSpec& evaluation, const TripletFrame& frame,
+                                      const cv::Mat& scored, const PredictionErrorOptions& primary) {
+  const auto* dir = std::get_if<TripletDirLocator>(&locator);
+  if (!dir) return nullptr;
   CalibrationSpreadOptions spread;
-  if (evaluation.contains("calibration_spread")) {
-    const nlohmann::json& cs = evaluation.at("calibration_spread");
-    spread.samples = cs.value("samples", spread.samples);
-    spread.seed = cs.value("seed", spread.seed);
-  }
+  spread.samples = evaluation.calibration_samples;
+  spread.seed = evaluation.calibration_seed;
   if (spread.samples == 0) return nullptr;
-  const Rig rig =
-      ReadRig((std::filesystem::path(locator.at("path").get<std::string>()) / "rig.yaml").string());
+  const Rig rig = ReadRig((std::filesystem::path(Resolve(dir->dir, roots)) / "rig.yaml").string());
   if (!rig.third_covariance) return nullptr;
   return ToJson(EvaluateCalibrationSpread(frame.left, frame.third, scored, frame.geometry,
                                           *rig.third_covariance, primary, spread));

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "eval/prediction_error.h"
+#include "experiments/config.h"
+#include "experiments/plan.h"
 #include "io/triplet.h"
 
 namespace thirdeye::experiments {
@@ -21,9 +23,9 @@ namespace thirdeye::experiments {
 // (evaluation.calibration_spread.samples 0) or the frame's rig carries no
 // covariance (every source but a triplet directory written from a rig of
 // `thirdeye calibrate`).
-nlohmann::json ScoreCalibrationSpread(const nlohmann::json& job, const nlohmann::json& evaluation,
-                                      const TripletFrame& frame, const cv::Mat& scored,
-                                      const PredictionErrorOptions& primary);
+nlohmann::json ScoreCalibrationSpread(const FrameLocator& locator, const LocatorRoots& roots,
+                                      const EvaluationSpec& evaluation, const TripletFrame& frame,
+                                      const cv::Mat& scored, const PredictionErrorOptions& primary);
 
 namespace report {
 

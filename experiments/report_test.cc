@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "core/progress.h"
 #include "core/testing.h"
 #include "experiments/job.h"
+#include "experiments/report_parts.h"
 #include "experiments/runner.h"
 #include "experiments/test_configs.h"
 
@@ -54,9 +56,9 @@ TEST_F(ExperimentRun, RunsEveryJobOnceAndResumes) {
   EXPECT_EQ(again.already_done, 12);
 
   // A lost record and a corrupt one are run again; nothing else is.
-  const nlohmann::json plan = ReadPlanJson(out);
-  fs::remove(RecordPath(out, plan.at("jobs").at(2)));
-  std::ofstream(RecordPath(out, plan.at("jobs").at(5))) << "{\"schema\": \"thirdeye_jo";
+  const Plan plan = ReadPlan(out);
+  fs::remove(RecordPath(out, plan.jobs.at(2)));
+  std::ofstream(RecordPath(out, plan.jobs.at(5))) << "{\"schema\": \"thirdeye_jo";
   EXPECT_EQ(Run(out).ran, 2);
 }
 
@@ -69,10 +71,10 @@ TEST_F(ExperimentRun, TablesFollowFromTheRecords) {
   EXPECT_EQ(s.ok, 12);
   EXPECT_EQ(s.failed + s.missing, 0);
   // m_N of (plain, sad) is the mean of its three records' N(t).
-  const nlohmann::json plan = ReadPlanJson(out);
+  const Plan plan = ReadPlan(out);
   double sum = 0;
-  for (const auto& job : plan.at("jobs"))
-    if (job.at("case") == "plain" && job.at("matcher") == "sad")
+  for (const auto& job : plan.jobs)
+    if (job.case_name == "plain" && job.matcher_label == "sad")
       sum +=
           ReadCurrentRecord(out, job).at("prediction_error").at("accurate_percent").get<double>();
   const std::string csv = Slurp(fs::path(out) / "table1.csv");
@@ -104,8 +106,8 @@ TEST_F(ExperimentRun, ValidationOpensWithAVerdictAndExplainsDisagreements) {
   ro.plots = false;
   WriteReport({out}, ro);
   // Every record says which map it scored and where N(t) and ground truth disagree.
-  const nlohmann::json plan = ReadPlanJson(out);
-  const nlohmann::json record = ReadCurrentRecord(out, plan.at("jobs").at(0));
+  const Plan plan = ReadPlan(out);
+  const nlohmann::json record = ReadCurrentRecord(out, plan.jobs.at(0));
   EXPECT_EQ(record.at("maps"), "filled");
   const nlohmann::json& d = record.at("disagreement");
   int64_t disagreeing = 0;
@@ -184,8 +186,8 @@ TEST_F(ExperimentRun, FailedJobsAreRecordedAndRetriedOnRequest) {
   Run(out);
   // Crashes and time limits need worker processes (tests/app/run_test.cc);
   // here a failed record stands in for one.
-  const nlohmann::json plan = ReadPlanJson(out);
-  const nlohmann::json& job = plan.at("jobs").at(0);
+  const Plan plan = ReadPlan(out);
+  const PlannedJob& job = plan.jobs.at(0);
   WriteRecord(out, job, FailedRecord(job, "injected failure"));
   ReportOptions ro;
   ro.plots = false;
@@ -196,6 +198,29 @@ TEST_F(ExperimentRun, FailedJobsAreRecordedAndRetriedOnRequest) {
   EXPECT_EQ(Run(out).ran, 0);        // failed jobs are kept ...
   EXPECT_EQ(Run(out, true).ran, 1);  // ... until asked to retry
   EXPECT_EQ(WriteReport({out}, ro).failed, 0);
+}
+
+TEST(PlotScript, FoundBesideTheExecutableOrWhereTheOverrideSays) {
+  // The build puts it in share/thirdeye/ beside bin/, where this test runs from.
+  unsetenv("THIRDEYE_PLOT_SCRIPT");
+  const std::string found = report::FindPlotScript();
+  EXPECT_TRUE(fs::is_regular_file(found)) << found;
+  EXPECT_EQ(fs::path(found).filename(), "plot_report.py");
+  EXPECT_EQ(fs::path(found).parent_path().filename(), "thirdeye");
+  // An explicit path or $THIRDEYE_PLOT_SCRIPT wins; one that is not there is an
+  // error naming it rather than a silent report without plots.
+  EXPECT_EQ(report::FindPlotScript(found), found);
+  for (const bool by_env : {false, true}) {
+    const std::string missing = "/nonexistent/plot_report.py";
+    if (by_env) setenv("THIRDEYE_PLOT_SCRIPT", missing.c_str(), 1);
+    try {
+      report::FindPlotScript(by_env ? "" : missing);
+      FAIL() << "a missing script must be an error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).find(missing), 0u) << e.what();
+    }
+  }
+  unsetenv("THIRDEYE_PLOT_SCRIPT");
 }
 
 }  // namespace
