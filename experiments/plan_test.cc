@@ -97,10 +97,11 @@ TEST(Plan, JsonCarriesWhatAJobNeeds) {
 }
 
 TEST(Plan, KeysAreThoseOfEarlierVersionsSoOldRunsResume) {
-  // The fingerprint hashes every job id and key; this one is what thirdeye
-  // computed for this config before the typed plan and the round-trip
-  // parameter text, so run directories of those versions resume.
-  EXPECT_EQ(MakePlan(TinyConfig("plan_golden", 2)).fingerprint, "c484e186d28f7e6e");
+  // The fingerprint hashes every job id and key. The typed plan and the
+  // round-trip parameter text left it as it was, so run directories of
+  // earlier versions resume; it changes only with a default of the metric or
+  // of the matchers used here (last: the informative test's dead band).
+  EXPECT_EQ(MakePlan(TinyConfig("plan_golden", 2)).fingerprint, "a11b6b0a310987c9");
 }
 
 TEST(Plan, ParameterValuesBeyondSixDigitsGetTheirOwnKeys) {
