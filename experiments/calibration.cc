@@ -12,7 +12,8 @@ namespace thirdeye::experiments {
 
 nlohmann::json ScoreCalibrationSpread(const FrameLocator& locator, const LocatorRoots& roots,
                                       const EvaluationSpec& evaluation, const TripletFrame& frame,
-                                      const cv::Mat& scored, const PredictionErrorOptions& primary) {
+                                      const cv::Mat& scored,
+                                      const PredictionErrorOptions& primary) {
   const auto* dir = std::get_if<TripletDirLocator>(&locator);
   if (!dir) return nullptr;
   CalibrationSpreadOptions spread;

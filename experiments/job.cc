@@ -225,8 +225,8 @@ nlohmann::json RunJob(const std::string& out_dir, const Plan& plan, const Planne
         ComputePredictionError(frame.left, frame.third, scored, frame.geometry, primary);
     nlohmann::json pe_json = ToJson(pe);
     record["prediction_error"] = pe_json;
-    record["calibration_spread"] = ScoreCalibrationSpread(plan.FrameOf(job).locator, roots, evaluation,
-                                                        frame, scored, primary);
+    record["calibration_spread"] = ScoreCalibrationSpread(plan.FrameOf(job).locator, roots,
+                                                          evaluation, frame, scored, primary);
     nlohmann::json variants = nlohmann::json::object();
     for (const auto& [name, values] : evaluation.variants)
       variants[name] = ToJson(ComputePredictionError(frame.left, frame.third, scored,

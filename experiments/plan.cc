@@ -386,13 +386,13 @@ nlohmann::json Plan::ToJson() const {
   j["matchers"] = matchers_json;
   nlohmann::json variants = nlohmann::json::object();
   for (const auto& [name, values] : evaluation.variants) variants[name] = values;
-  j["evaluation"] = {{"prediction_error", evaluation.prediction_error},
-                     {"variants", variants},
-                     {"maps", ToString(evaluation.maps)},
-                     {"decisive_gap", evaluation.decisive_gap},
-                     {"calibration_spread",
-                      {{"samples", evaluation.calibration_samples},
-                       {"seed", evaluation.calibration_seed}}}};
+  j["evaluation"] = {
+      {"prediction_error", evaluation.prediction_error},
+      {"variants", variants},
+      {"maps", ToString(evaluation.maps)},
+      {"decisive_gap", evaluation.decisive_gap},
+      {"calibration_spread",
+       {{"samples", evaluation.calibration_samples}, {"seed", evaluation.calibration_seed}}}};
   j["outputs"] = {{"disparities", outputs.disparities},
                   {"example_frames", outputs.example_frames},
                   {"plots", outputs.plots}};

@@ -144,9 +144,10 @@ TEST(Plan, ReadPlanReadsBackWhatToJsonWrote) {
 }
 
 TEST(Plan, ReadsThePlansOfCommittedRuns) {
-  // Written by earlier versions: locators without roots, paths rewritten by
-  // scripts/publish-results.sh.
-  for (const char* run : {"results/quick", "results/middlebury"}) {
+  // Published by scripts/publish-results.sh: real data is named relative to
+  // the data root, so the plan holds no path of the machine that made it.
+  // results/tutorial-own-rig was written before locators had roots.
+  for (const char* run : {"results/quick", "results/middlebury", "results/tutorial-own-rig"}) {
     const Plan plan = ReadPlan(std::string(THIRDEYE_SOURCE_DIR) + "/" + run);
     EXPECT_FALSE(plan.jobs.empty()) << run;
     for (const PlannedJob& job : plan.jobs)
@@ -155,7 +156,7 @@ TEST(Plan, ReadsThePlansOfCommittedRuns) {
   const Plan middlebury = ReadPlan(std::string(THIRDEYE_SOURCE_DIR) + "/results/middlebury");
   const auto* l = std::get_if<MiddleburyLocator>(&middlebury.frames.at(0).locator);
   ASSERT_NE(l, nullptr);
-  EXPECT_EQ(l->dir.root, LocatorDir::Root::kAbsolute);
+  EXPECT_EQ(l->dir.root, LocatorDir::Root::kData);
   EXPECT_EQ(l->views.values.at("third"), "5");
 }
 
