@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <regex>
@@ -192,6 +193,16 @@ void AddCalibrateCommand(CLI::App& app) {
     }
     if (sources.size() < 2)
       throw InputError("a rig needs at least two cameras (--camera/--points)");
+    // Checked before the solve, so that an unusable --out fails before the
+    // work rather than after it; the directory itself is made when writing.
+    const std::filesystem::path out_dir = std::filesystem::path(o->out).parent_path();
+    for (auto p = out_dir; !p.empty(); p = p.parent_path()) {
+      if (!std::filesystem::exists(p)) continue;
+      if (!std::filesystem::is_directory(p))
+        throw InputError("--out " + o->out + ": cannot create its directory (" + p.string() +
+                         " is a file)");
+      break;
+    }
 
     CalibrationOptions options;
     for (const std::string& f : o->fix) {
@@ -276,6 +287,7 @@ void AddCalibrateCommand(CLI::App& app) {
       }
     }
 
+    if (!out_dir.empty()) std::filesystem::create_directories(out_dir);
     WriteRig(o->out, rig);
     const std::string stem = StripExtension(o->out);
     const std::string report_path = o->report.empty() ? stem + ".report.txt" : o->report;

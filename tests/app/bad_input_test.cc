@@ -336,5 +336,21 @@ TEST_F(BadInput, CheckerboardNotFoundInAnyImage) {
                 {"'left'", "was not found in any"});
 }
 
+TEST_F(BadInput, CalibrateOutputUnderAFileIsRefusedBeforeTheSolve) {
+  if (Thirdeye("calibrate --help").exit_code != 0) GTEST_SKIP() << "calibrate not built";
+  fs::create_directory(Path("captures"));
+  WriteImage(Path("captures/left0.png"), cv::Mat(48, 64, CV_8UC1, cv::Scalar::all(90)));
+  WriteImage(Path("captures/right0.png"), cv::Mat(48, 64, CV_8UC1, cv::Scalar::all(90)));
+  std::ofstream(Path("not-a-dir")) << "a file";
+  const std::string cameras = "calibrate --board 9x6 --square 0.025 --camera left='" +
+                              Path("captures/left*.png") + "' --camera right='" +
+                              Path("captures/right*.png") + "' --out ";
+  // A file where the directory should be: refused before any image is read.
+  ExpectFailure(cameras + Path("not-a-dir/sub/rig.yaml"), {"--out", "is a file"});
+  // A directory that does not exist yet is no error before the solve (which
+  // then fails on the blank captures, leaving nothing behind).
+  ExpectFailure(cameras + Path("new/dir/rig.yaml"), {"was not found in any"});
+}
+
 }  // namespace
 }  // namespace thirdeye
