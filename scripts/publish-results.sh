@@ -23,7 +23,7 @@ repo=$(cd "$(dirname "$0")/.." && pwd)
 data=$(cd "${THIRDEYE_DATA:-$repo/../shared/data}" 2>/dev/null && pwd || echo "")
 out=$(cd "$src" && pwd)
 python3 - "$dest" "$repo" "$data" "$out" <<'PY'
-import pathlib, sys
+import pathlib, re, sys
 dest, repo, data, out = sys.argv[1:5]
 files = [pathlib.Path(dest) / "plan.json"] + sorted((pathlib.Path(dest) / "runs").glob("*.json"))
 for f in files:
@@ -33,6 +33,9 @@ for f in files:
     if data:
         text = text.replace(data + "/", "")
     text = text.replace(out, dest).replace(repo + "/", "")
+    # Records of runs made before the runner named the program by its file
+    # name: its directory is the machine's.
+    text = re.sub(r'"command": "[^" ]*/(thirdeye) ', r'"command": "\1 ', text)
     f.write_text(text)
 PY
 du -sh "$dest"

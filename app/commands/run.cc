@@ -36,7 +36,11 @@ void AddRunCommands(CLI::App& app, int argc, char** argv) {
     std::vector<std::string> sets;
   };
   auto a = std::make_shared<RunArgs>();
-  const std::string command_line = JoinArgs(std::vector<std::string>(argv, argv + argc));
+  // The run's metadata names the program by its file name: where this copy of
+  // it is installed says nothing about the run and names the machine.
+  std::vector<std::string> args(argv, argv + argc);
+  if (!args.empty()) args[0] = std::filesystem::path(args[0]).filename().string();
+  const std::string command_line = JoinArgs(args);
   CLI::App* run = app.add_subcommand(
       "run",
       "Run an experiment config (configs/*.yaml): render, match and score every\n"

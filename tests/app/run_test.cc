@@ -110,6 +110,8 @@ TEST(Run, KilledRunResumesToTheSameTables) {
   for (const auto& e : fs::directory_iterator(killed / "runs")) {
     std::ifstream in(e.path());
     const nlohmann::json r = nlohmann::json::parse(in);
+    // The program is named by its file name, not where this build put it.
+    EXPECT_EQ(r.at("command").get<std::string>().rfind("thirdeye ", 0), 0u) << r.at("command");
     if (r.at("jobs_already_done").get<int>() > 0) {
       ran = r.at("jobs_ran");
       already = r.at("jobs_already_done");
