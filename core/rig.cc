@@ -5,6 +5,20 @@
 
 namespace thirdeye {
 
+std::string CameraNameProblem(const std::string& name) {
+  constexpr size_t kMaxLength = 64;
+  if (name.empty()) return "a camera name must not be empty";
+  if (name.size() > kMaxLength)
+    return "camera name is " + std::to_string(name.size()) + " characters long (at most " +
+           std::to_string(kMaxLength) + ")";
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    if (!ok) return "camera name '" + name + "' may hold only letters, digits, '_', '-' and '.'";
+  }
+  return "";
+}
+
 TripletGeometry TripletGeometry::Collinear(const Camera& rectified, double k, double baseline) {
   TripletGeometry g;
   g.left = rectified;

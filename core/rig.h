@@ -59,6 +59,12 @@ struct ThirdCameraCovariance {
   std::string source = "covariance";
 };
 
+// Why a camera name is unusable ("" when it is fine). Names are short
+// identifiers (letters, digits, '_', '-', '.'; at most 64): they become YAML
+// keys, file names and command-line values, and yaml-cpp writes a quoted key
+// longer than 1024 characters that it cannot read back.
+std::string CameraNameProblem(const std::string& name);
+
 struct Rig {
   std::vector<RigCamera> cameras;
   // The rectified pair and third camera, present once the rig was rectified.

@@ -96,6 +96,7 @@ Rig ParseRig(const ConfigMap& root) {
   Rig rig;
   const ConfigMap cams = root.GetMap("cameras");
   for (const std::string& name : cams.Keys()) {
+    if (auto why = CameraNameProblem(name); !why.empty()) cams.Fail(name, why);
     const ConfigMap cm = cams.GetMap(name);
     RigCamera rc;
     rc.name = name;
@@ -111,6 +112,8 @@ Rig ParseRig(const ConfigMap& root) {
     if (tm->Has("cameras")) {
       const auto names = tm->GetStrings("cameras");
       if (names.size() != 3) tm->Fail("cameras", "expected three names: left, right, third");
+      for (const std::string& n : names)
+        if (auto why = CameraNameProblem(n); !why.empty()) tm->Fail("cameras", why);
       rig.left_name = names[0];
       rig.right_name = names[1];
       rig.third_name = names[2];

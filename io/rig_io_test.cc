@@ -111,6 +111,18 @@ TEST(RigIo, BadRigsAreErrorsNamingLineAndKey) {
 
 // Hardening (issue 10): a size that only fits in 64 bits must not be
 // narrowed to a plausible int (2^32 + 80 would read as 80).
+// A long quoted camera name once parsed, was written, and then could not be
+// read back (yaml-cpp's 1024-character limit on quoted keys).
+TEST(RigIo, CameraNamesAreShortIdentifiers) {
+  const std::string body = ":\n    width: 10\n    height: 10\n    fx: 5\n    cx: 5\n    cy: 5\n";
+  EXPECT_EQ(ErrorOfRig("thirdeye_rig: 1\ncameras:\n  cam-0.left_2" + body), "");
+  std::string err = ErrorOfRig("thirdeye_rig: 1\ncameras:\n  \"a b\"" + body);
+  EXPECT_NE(err.find("cameras.a b"), std::string::npos) << err;
+  EXPECT_NE(err.find("only letters, digits"), std::string::npos) << err;
+  err = ErrorOfRig("thirdeye_rig: 1\ncameras:\n  " + std::string(300, 'k') + body);
+  EXPECT_NE(err.find("300 characters long (at most 64)"), std::string::npos) << err;
+}
+
 TEST(RigIo, ImageSizeBeyondIntIsAnErrorNotTruncated) {
   const std::string text =
       "thirdeye_rig: 1\ncameras:\n  left: {width: 4294967376, height: 40, fx: 50, cx: 40, cy: "

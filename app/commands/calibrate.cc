@@ -39,7 +39,9 @@ std::pair<std::string, std::string> SplitNameValue(const std::string& text,
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
     throw InputError(option + ": expected NAME=VALUE, got '" + text + "'");
   }
-  return {text.substr(0, eq), text.substr(eq + 1)};
+  const std::string name = text.substr(0, eq);
+  if (auto why = CameraNameProblem(name); !why.empty()) throw InputError(option + ": " + why);
+  return {name, text.substr(eq + 1)};
 }
 
 std::string StripExtension(const std::string& path) {
