@@ -154,8 +154,11 @@ const std::string& ParamSet::GetString(const std::string& key) const {
 
 std::string ParamSet::ToString() const {
   std::string out;
-  for (const auto& s : specs_)
-    out += (out.empty() ? "" : " ") + s.name + "=" + ParamValueToString(values_.at(s.name));
+  for (const auto& s : specs_) {
+    const ParamValue& v = values_.at(s.name);
+    if (s.omitted_at_default && v == s.default_value) continue;
+    out += (out.empty() ? "" : " ") + s.name + "=" + ParamValueToString(v);
+  }
   return out;
 }
 

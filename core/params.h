@@ -20,6 +20,14 @@ struct ParamSpec {
   std::string description;
   double min = -1e300, max = 1e300;  // inclusive, for numbers
   std::vector<std::string> choices;  // allowed strings, if not empty
+  // A parameter added after runs were recorded, whose default keeps the old
+  // behaviour: ParamSet::ToString leaves it out while it is at its default,
+  // so the job keys of those runs stay valid and they resume.
+  bool omitted_at_default = false;
+  ParamSpec& OmittedAtDefault() {
+    omitted_at_default = true;
+    return *this;
+  }
 
   static ParamSpec Int(std::string name, int64_t def, std::string desc, double min = -1e300,
                        double max = 1e300);
@@ -50,7 +58,8 @@ class ParamSet {
 
   const std::map<std::string, ParamValue>& values() const { return values_; }
   const std::vector<ParamSpec>& specs() const { return specs_; }
-  // "window=9 lr_check=true ...", in spec order, for logs and cache keys.
+  // "window=9 lr_check=true ...", in spec order, for logs and cache keys
+  // (without the parameters OmittedAtDefault that are at their default).
   std::string ToString() const;
 
  private:

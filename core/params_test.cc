@@ -34,6 +34,18 @@ TEST(ParamValueToString, KeepsTheSixDigitFormAndAddsDigitsOnlyWhereNeeded) {
   EXPECT_EQ(ParamValueToString(std::string("census")), "census");
 }
 
+// A parameter added later is left out of the text (and so of job keys) only
+// while it keeps its default.
+TEST(ParamSet, AParameterOmittedAtDefaultAppearsOnceSet) {
+  ParamSet p({ParamSpec::Int("window", 9, "side"),
+              ParamSpec::Double("band", 0, "added later").OmittedAtDefault()});
+  EXPECT_EQ(p.ToString(), "window=9");
+  p.Set("band", "2");
+  EXPECT_EQ(p.ToString(), "window=9 band=2");
+  p.Set("band", "0");
+  EXPECT_EQ(p.ToString(), "window=9");
+}
+
 TEST(ParamSet, UnknownParameterNamesTheNearestOne) {
   ParamSet params({ParamSpec::Int("window", 5, "window side", 1, 99),
                    ParamSpec::Double("tolerance", 8, "tolerance", 0, 255)});

@@ -1,6 +1,6 @@
 thirdeye_add_library(eval
   SOURCES prediction_error.cc calibration_spread.cc degradation.cc ground_truth.cc statistics.cc validation.cc maps.cc disagreement.cc
-    disagreement_picture.cc json.cc
+    disagreement_picture.cc json.cc noise.cc
   DEPS thirdeye_core thirdeye_io nlohmann_json::nlohmann_json)
 # The prediction error's census words and popcounts use the vector units, as
 # the matchers' hot loops do (Eigen's alignment kept at 16 bytes, as in every
@@ -13,5 +13,5 @@ endif()
 
 thirdeye_add_test(eval_test
   SOURCES prediction_error_test.cc ground_truth_test.cc statistics_test.cc validation_test.cc maps_test.cc
-    disagreement_test.cc calibration_spread_test.cc
+    disagreement_test.cc calibration_spread_test.cc noise_test.cc
   DEPS thirdeye_eval thirdeye_io)

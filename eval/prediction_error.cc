@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "eval/noise.h"
 #include "io/image_io.h"
 
 namespace thirdeye {
@@ -695,6 +696,9 @@ std::string PredictionErrorOptions::Check() const {
     why << "census_deadband must be finite and >= 0 (got " << census_deadband << ")";
   else if (!(std::isfinite(informative_deadband) && informative_deadband >= 0))
     why << "informative_deadband must be finite and >= 0 (got " << informative_deadband << ")";
+  else if (!(std::isfinite(informative_deadband_sigmas) && informative_deadband_sigmas >= 0))
+    why << "informative_deadband_sigmas must be finite and >= 0 (got "
+        << informative_deadband_sigmas << ")";
   else if (border < 0)
     why << "border must be >= 0 (got " << border << ")";
   else if (pixel_set == PixelSet::kMask && (mask.empty() || mask.type() != CV_8UC1))
@@ -765,6 +769,11 @@ std::vector<ParamSpec> PredictionErrorOptions::Specs() {
                         "informative, census: the test's census dead band (0..255), so that "
                         "noise alone does not make a flat window informative",
                         0, 255),
+      ParamSpec::Double("informative_deadband_sigmas", d.informative_deadband_sigmas,
+                        "informative, census: when > 0, the dead band is this many times the "
+                        "reference's estimated noise sigma instead",
+                        0, 100)
+          .OmittedAtDefault(),
   };
 }
 
@@ -789,6 +798,7 @@ PredictionErrorOptions PredictionErrorOptions::FromParams(const ParamSet& p) {
   o.informative = p.GetBool("informative");
   o.informative_error = p.GetDouble("informative_error");
   o.informative_deadband = p.GetDouble("informative_deadband");
+  o.informative_deadband_sigmas = p.GetDouble("informative_deadband_sigmas");
   if (auto why = o.Check(); !why.empty()) throw InputError("prediction error options: " + why);
   return o;
 }
@@ -820,6 +830,7 @@ ParamSet PredictionErrorOptions::ToParams() const {
   p.Set("informative", informative ? "true" : "false");
   p.Set("informative_error", num(informative_error));
   p.Set("informative_deadband", num(informative_deadband));
+  p.Set("informative_deadband_sigmas", num(informative_deadband_sigmas));
   return p;
 }
 
@@ -881,6 +892,12 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     if (o.informative) {
       PredictionErrorOptions test = o;
       test.census_deadband = o.informative_deadband;
+      if (o.informative_deadband_sigmas > 0) {
+        double sigma = 0;
+        for (const cv::Mat& c : ref)
+          sigma += EstimateNoiseSigma(c) / static_cast<double>(ref.size());
+        test.census_deadband = o.informative_deadband_sigmas * sigma;
+      }
       const cv::Mat informative = InformativeMask(
           ref, g, o.informative_error - o.search_radius, test,
           test.census_deadband == o.census_deadband ? ref_words : TargetCensusWords(ref, test));

@@ -116,6 +116,12 @@ struct PredictionErrorOptions {
   // it "informative", and then it is rejected for noise in the third view.
   // 3 was chosen on Tsukuba, the one case it changes (docs/evaluation.md).
   double informative_deadband = 3;
+  // informative, census: when > 0, the dead band is this many times the
+  // reference's noise sigma (EstimateNoiseSigma, eval/noise.h) instead, so
+  // that it follows the camera and exposure. Not the default: 2 sigma lifts
+  // the weakest case a little but costs the rendered cases more, and the
+  // estimate reads fine texture as noise (docs/evaluation.md, "Known limits").
+  double informative_deadband_sigmas = 0;
   // Keep the synthesized view, error image and accuracy mask in the result.
   bool keep_images = false;
 

@@ -391,6 +391,35 @@ TEST(PredictionErrorDefault, ErrorsOnTextureAreDetected) {
   }
 }
 
+// The noise-scaled dead band of the informative test: on a flat band with
+// strong sensor noise, noise alone makes the band "informative" under a small
+// fixed dead band; at 2 sigma of the estimated noise the band is left out.
+TEST(PredictionError, NoiseScaledInformativeDeadBandLeavesNoisyFlatRegionsOut) {
+  const int w = 120, h = 80;
+  const double k = 2, d = 3;
+  cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+  ref(cv::Rect(40, 0, 40, h)).setTo(128);
+  third(cv::Rect(40 - int(k * d), 0, 40, h)).setTo(128);
+  cv::Mat noise(ref.size(), CV_32F);
+  cv::RNG rng(3);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4.0);
+  ref += noise;
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4.0);
+  third += noise;
+  const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
+  PredictionErrorOptions fixed;
+  fixed.border = 10;
+  fixed.informative_deadband = 1;
+  PredictionErrorOptions scaled = fixed;
+  scaled.informative_deadband_sigmas = 2;
+  const cv::Mat disp = ConstantDisparity(ref, d);
+  const auto r_fixed = ComputePredictionError(ref, third, disp, g, fixed);
+  const auto r_scaled = ComputePredictionError(ref, third, disp, g, scaled);
+  const int64_t band = 40 * (h - 2 * fixed.border);
+  EXPECT_LT(r_fixed.uninformative, band / 2);
+  EXPECT_GE(r_scaled.uninformative, band * 9 / 10);
+}
+
 // The census comparison's per-pixel bit fraction against a direct count, on
 // a noisy pair with holes (undefined neighbours are left out of both counts),
 // for the binary census and the ternary one with a dead band.
