@@ -164,6 +164,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       ++summary.missing;
     } else {
       ++summary.failed;
+      ++series[{c, m}].failed;
       failures.push_back({{"id", job.id}, {"error", record.value("error", "")}});
     }
     const Series& s = series[{c, m}];
@@ -227,8 +228,7 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
         ++cases_present[m];
       }
       const bool is_best = m == best && std::isfinite(means[best]);
-      const bool partial = !values.empty() && values.size() < s.n.size();
-      t1.rows[m].push_back(values.empty() ? "–" : Fmt(sum.mean) + (partial ? "*" : ""));
+      t1.rows[m].push_back(values.empty() ? "–" : Fmt(sum.mean) + (s.failed > 0 ? "*" : ""));
       t1.rows[m].push_back(values.empty() ? "" : Fmt(sum.variance));
       t1.bold[m].push_back(is_best);
       t1.bold[m].push_back(false);
@@ -278,7 +278,8 @@ ReportSummary WriteReport(const std::vector<std::string>& run_dirs, const Report
       "m_N: mean of N(t) over the frames (percent of pixels whose third view is predicted "
       "within tolerance; higher is better); σ²: its variance over the frames with 1/T (the "
       "study's eq. 2-3). Bold: best per case and overall. '*': some frames failed (see "
-      "failures.md). table1.csv adds 95 % bootstrap intervals and the two-sided Wilcoxon "
+      "failures.md); means are over the frames that finished (table1.csv: frames). "
+      "table1.csv adds 95 % bootstrap intervals and the two-sided Wilcoxon "
       "signed-rank p against the case's best over paired frames (" +
       std::to_string(significant_pairs) + " pairs below 0.05)." +
       (calibration.Any() ? " ± calib: how much m_N moves over rigs drawn from the calibration's "

@@ -41,6 +41,7 @@ struct Series {
   std::vector<double> density;
   std::map<std::string, std::vector<double>> variants;
   std::vector<double> match_seconds, cpu_seconds, peak_rss_mb;
+  int failed = 0;  // frames whose job failed (a frame not run yet is not counted)
 };
 
 // The plotting script: `explicit_path` when given, else $THIRDEYE_PLOT_SCRIPT,

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "core/progress.h"
@@ -194,7 +195,14 @@ TEST_F(ExperimentRun, FailedJobsAreRecordedAndRetriedOnRequest) {
   const ReportSummary s = WriteReport({out}, ro);
   EXPECT_EQ(s.failed, 1);
   EXPECT_NE(Slurp(fs::path(out) / "failures.md").find("injected failure"), std::string::npos);
-  EXPECT_NE(Slurp(fs::path(out) / "table1.md").find("*"), std::string::npos);
+  // The failed frame marks its cell ("12.34*" or "**12.34***"), and only a
+  // failure does: a job not run yet leaves its cell unmarked.
+  const std::regex marked(R"([0-9]\*( \||\*\*))");
+  EXPECT_TRUE(std::regex_search(Slurp(fs::path(out) / "table1.md"), marked));
+  fs::remove(RecordPath(out, job));
+  EXPECT_EQ(WriteReport({out}, ro).missing, 1);
+  EXPECT_FALSE(std::regex_search(Slurp(fs::path(out) / "table1.md"), marked));
+  WriteRecord(out, job, FailedRecord(job, "injected failure"));
   EXPECT_EQ(Run(out).ran, 0);        // failed jobs are kept ...
   EXPECT_EQ(Run(out, true).ran, 1);  // ... until asked to retry
   EXPECT_EQ(WriteReport({out}, ro).failed, 0);
