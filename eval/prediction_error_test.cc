@@ -325,15 +325,25 @@ TEST(PredictionError, OptionsRoundTripThroughParams) {
   EXPECT_THROW(PredictionErrorOptions::FromParams(p), InputError);
 }
 
+// A plane at disparity d seen k baselines away, with a flat grey band
+// (x 40-79 of the reference) in both views wherever the plane shows it.
+struct FlatBandScene {
+  static constexpr int w = 120, h = 80;
+  static constexpr double k = 2, d = 3;
+  cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+  FlatBandScene() {
+    ref(cv::Rect(40, 0, 40, h)).setTo(128);
+    third(cv::Rect(40 - int(k * d), 0, 40, h)).setTo(128);
+  }
+};
+
 // The shipped default's behaviour on three small cases that a trustworthy
 // metric must get right, whatever its settings.
 TEST(PredictionErrorDefault, ATexturelessRegionDoesNotRewardAWrongDisparity) {
-  const int w = 120, h = 80;
-  const double k = 2, d = 3;
-  cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
-  // A flat band: grey in both views wherever the plane shows it.
-  ref(cv::Rect(40, 0, 40, h)).setTo(128);
-  third(cv::Rect(40 - int(k * d), 0, 40, h)).setTo(128);
+  FlatBandScene scene;
+  const int w = scene.w, h = scene.h;
+  const double k = scene.k, d = scene.d;
+  const cv::Mat &ref = scene.ref, &third = scene.third;
   const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
   PredictionErrorOptions o;
   o.border = 10;
@@ -395,11 +405,10 @@ TEST(PredictionErrorDefault, ErrorsOnTextureAreDetected) {
 // strong sensor noise, noise alone makes the band "informative" under a small
 // fixed dead band; at 2 sigma of the estimated noise the band is left out.
 TEST(PredictionError, NoiseScaledInformativeDeadBandLeavesNoisyFlatRegionsOut) {
-  const int w = 120, h = 80;
-  const double k = 2, d = 3;
-  cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
-  ref(cv::Rect(40, 0, 40, h)).setTo(128);
-  third(cv::Rect(40 - int(k * d), 0, 40, h)).setTo(128);
+  FlatBandScene scene;
+  const int w = scene.w, h = scene.h;
+  const double k = scene.k, d = scene.d;
+  cv::Mat &ref = scene.ref, &third = scene.third;
   cv::Mat noise(ref.size(), CV_32F);
   cv::RNG rng(3);
   rng.fill(noise, cv::RNG::NORMAL, 0, 4.0);
