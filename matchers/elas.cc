@@ -18,6 +18,7 @@
 #include "core/image.h"
 #include "core/log.h"
 #include "core/parallel.h"
+#include "matchers/blocks/subpixel.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -388,10 +389,7 @@ cv::Mat DenseMatch(const Descriptors& self, const Descriptors& other, const cv::
             if (best_d < 0) continue;
             float result = static_cast<float>(best_d);
             if (opt.subpixel && best_d > d_lo && best_d < d_hi) {
-              const int em = energy(best_d - 1), ep = energy(best_d + 1);
-              const int denom = em - 2 * best + ep;
-              if (denom > 0)
-                result += std::clamp(0.5f * static_cast<float>(em - ep) / denom, -0.5f, 0.5f);
+              result += ParabolaOffset(energy(best_d - 1), best, energy(best_d + 1));
             }
             out[u] = result;
           }

@@ -10,6 +10,8 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/uniqueness.h"
+#include "matchers/blocks/winner_take_all.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -128,7 +130,7 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
       [&](int64_t y64) {
         const int y = static_cast<int>(y64), yp = y + h;
         float* out = left.ptr<float>(y);
-        std::vector<double> scores(nd);
+        std::vector<EnccStep> steps(nd);
         for (int x = 0; x < width; ++x) {
           if (norm_of(sl, sll, yp, x + pad_left) == 0) continue;  // flat: no estimate
           auto encc_at = [&](int k) {
@@ -140,25 +142,23 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
                 srr1.at<double>(yp, xr) - sr.at<double>(yp, xr) * sr.at<double>(yp, xr - 1) / n;
             return EnccClosedForm(r0, r1, std::clamp(cov / (n0 * n1), -1.0, 1.0), n1 / n0);
           };
-          double best = -std::numeric_limits<double>::infinity(), best_t = 0;
-          int best_d = -1;
           const int kmax = std::min(nd - 1, x - dmin);
-          for (int k = 0; k <= kmax; ++k) {
-            const EnccStep step = encc_at(k);
-            scores[k] = step.score;
-            if (step.score > best) {
-              best = step.score;
-              best_d = dmin + k;
-              best_t = step.t;
-            }
-          }
-          if (best_d < 0) continue;
+          const Winner<double> win = WinnerTakeAll(
+              kmax + 1, -std::numeric_limits<double>::infinity(),
+              [&](int k) {
+                steps[k] = encc_at(k);
+                return steps[k].score;
+              },
+              std::greater<>());
+          if (win.index < 0) continue;
+          const int best_d = dmin + win.index;
+          const double best = win.value, best_t = steps[win.index].t;
           if (opt.uniqueness > 0) {
             // Any clearly different disparity must score clearly worse.
-            double second = -std::numeric_limits<double>::infinity();
-            for (int k = 0; k <= kmax; ++k)
-              if (std::abs(dmin + k - best_d) > 1) second = std::max(second, scores[k]);
-            if (1 - second < (1 + opt.uniqueness / 100) * (1 - best)) continue;
+            const double second = BestApart(
+                kmax + 1, win.index, -std::numeric_limits<double>::infinity(),
+                [&](int k) { return steps[k].score; }, std::greater<>());
+            if (!PassesUniqueness(1 - best, 1 - second, 1 + opt.uniqueness / 100)) continue;
           }
           float d = static_cast<float>(best_d);
           if (opt.subpixel && std::abs(best_t) < opt.max_step) d += static_cast<float>(best_t);
@@ -167,16 +167,10 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
         // The right image's integer map from the same correlations.
         float* out_r = right.ptr<float>(y);
         for (int xr = 0; xr < width; ++xr) {
-          float best = -2;
-          int best_d = -1;
-          for (int k = 0; k < nd && xr + dmin + k < width; ++k) {
-            const float r = rho[k].at<float>(y, xr + dmin + k);
-            if (r > best) {
-              best = r;
-              best_d = dmin + k;
-            }
-          }
-          if (best_d >= 0 && best > 0) out_r[xr] = static_cast<float>(best_d);
+          const Winner<float> win = RightWinnerTakeAll(
+              xr, dmin, nd, width, -2.0f, [&](int k, int x) { return rho[k].at<float>(y, x); },
+              std::greater<>());
+          if (win.index >= 0 && win.value > 0) out_r[xr] = static_cast<float>(dmin + win.index);
         }
       },
       4);

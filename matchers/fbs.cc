@@ -10,6 +10,8 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/subpixel.h"
+#include "matchers/blocks/winner_take_all.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -188,31 +190,16 @@ MatchResult FbsMatcher::Match(const MatchInput& in) const {
         float* out_r = right.ptr<float>(y);
         auto at = [&](int k, int x) { return cost[static_cast<size_t>(k) * width + x]; };
         for (int x = 0; x < width; ++x) {
-          int best_k = -1;
-          float best = kInf;
-          for (int k = 0; k < nd; ++k)
-            if (at(k, x) < best) {
-              best = at(k, x);
-              best_k = k;
-            }
+          const Winner<float> win = WinnerTakeAll(nd, kInf, [&](int k) { return at(k, x); });
+          const int best_k = win.index;
           if (best_k < 0) continue;
           float d = static_cast<float>(dmin + best_k);
-          if (opt.subpixel && best_k > 0 && best_k + 1 < nd) {
-            const float cm = at(best_k - 1, x), cp = at(best_k + 1, x);
-            const float denom = cm - 2 * best + cp;
-            if (std::isfinite(cm) && std::isfinite(cp) && denom > 0)
-              d += std::clamp(0.5f * (cm - cp) / denom, -0.5f, 0.5f);
-          }
+          if (opt.subpixel && best_k > 0 && best_k + 1 < nd)
+            d += ParabolaOffset(at(best_k - 1, x), win.value, at(best_k + 1, x));
           out_l[x] = d;
         }
         for (int xr = 0; xr < width; ++xr) {
-          int best_k = -1;
-          float best = kInf;
-          for (int k = 0; k < nd && xr + dmin + k < width; ++k)
-            if (at(k, xr + dmin + k) < best) {
-              best = at(k, xr + dmin + k);
-              best_k = k;
-            }
+          const int best_k = RightWinnerTakeAll(xr, dmin, nd, width, kInf, at).index;
           if (best_k >= 0) out_r[xr] = static_cast<float>(dmin + best_k);
         }
       },

@@ -11,6 +11,8 @@
 #include "core/image.h"
 #include "core/log.h"
 #include "core/parallel.h"
+#include "matchers/blocks/birchfield_tomasi.h"
+#include "matchers/blocks/subpixel.h"
 #include "matchers/registry.h"
 #include "maxflow.h"  // Debian libmaxflow-dev (pkg-config maxflow)
 
@@ -90,9 +92,7 @@ class KzProblem {
             c0 += Data(q, d);
             cp += Data(q, d + 1);
           }
-        const int64_t curvature = cm - 2 * c0 + cp;
-        if (curvature <= 0) continue;
-        const double offset = 0.5 * static_cast<double>(cm - cp) / static_cast<double>(curvature);
+        const double offset = ParabolaVertex<double>(cm, c0, cp);  // 0 where not convex
         if (std::abs(offset) < 0.5) row[x] = static_cast<float>(d + offset);
       }
     });
@@ -298,7 +298,6 @@ class KzProblem {
     }
     const int ch = lf.channels();
     // Per image: value, interval min, interval max, all doubled to stay integer.
-    auto Mid = [](int a, int b) { return (a + b) / 2; };  // exact: values are doubled
     auto prepare = [&](const cv::Mat& f, std::vector<int>& val, std::vector<int>& lo,
                        std::vector<int>& hi) {
       const size_t n = static_cast<size_t>(w_) * h_ * ch;
@@ -312,24 +311,14 @@ class KzProblem {
             val[(static_cast<size_t>(y) * w_ + x) * ch + c] =
                 2 * static_cast<int>(std::lround(row[x * ch + c]));
       }
-      for (int y = 0; y < h_; ++y)
-        for (int x = 0; x < w_; ++x)
-          for (int c = 0; c < ch; ++c) {
-            const size_t i = (static_cast<size_t>(y) * w_ + x) * ch + c;
-            const int v = val[i];
-            const size_t row = static_cast<size_t>(w_) * ch;
-            const int vm = x > 0 ? Mid(v, val[i - ch]) : v;
-            const int vp = x + 1 < w_ ? Mid(v, val[i + ch]) : v;
-            int l = std::min({v, vm, vp}), u = std::max({v, vm, vp});
-            if (o_.subpixel_neighbours == 4) {
-              const int vu = y > 0 ? Mid(v, val[i - row]) : v;
-              const int vd = y + 1 < h_ ? Mid(v, val[i + row]) : v;
-              l = std::min({l, vu, vd});
-              u = std::max({u, vu, vd});
-            }
-            lo[i] = l;
-            hi[i] = u;
-          }
+      const size_t stride = static_cast<size_t>(w_) * ch;
+      const bool vertical = o_.subpixel_neighbours == 4;
+      for (int y = 0; y < h_; ++y) {
+        const size_t i = y * stride;
+        HalfSampleIntervalRow(&val[i], w_, ch, &lo[i], &hi[i],
+                              vertical && y > 0 ? &val[i - stride] : nullptr,
+                              vertical && y + 1 < h_ ? &val[i + stride] : nullptr);
+      }
     };
     std::vector<int> lv, llo, lhi, rv, rlo, rhi;
     prepare(lf, lv, llo, lhi);
@@ -348,9 +337,9 @@ class KzProblem {
           int sum = 0;
           for (int c = 0; c < ch; ++c) {
             const int a = lv[pl + c], b = rv[pr + c];
-            const int d1 = std::max({0, a - rhi[pr + c], rlo[pr + c] - a});
-            const int d2 = std::max({0, b - lhi[pl + c], llo[pl + c] - b});
-            const int dist = std::min({d1, d2, cut});  // in half intensity steps
+            const int dist =  // in half intensity steps
+                std::min(BirchfieldTomasi(a, llo[pl + c], lhi[pl + c], b, rlo[pr + c], rhi[pr + c]),
+                         cut);
             // L2 (dist/2)^2 * 4, L1 (dist/2) * 16.
             sum += l2 ? dist * dist : 8 * dist;
           }

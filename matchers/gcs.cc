@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/subpixel.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -242,9 +243,8 @@ MatchResult GcsMatcher::Match(const MatchInput& in, GcsReport* report) const {
     taken_left[left_key(e)] = taken_right[right_key(e)] = 1;
     float d = static_cast<float>(e.d);
     if (opt.subpixel && corr.Inside(e.x, e.y, e.d - 1) && corr.Inside(e.x, e.y, e.d + 1)) {
-      const float cm = corr(e.x, e.y, e.d - 1), cp = corr(e.x, e.y, e.d + 1);
-      const float curvature = cm - 2 * e.c + cp;
-      if (curvature < 0) d += std::clamp(0.5f * (cm - cp) / curvature, -0.5f, 0.5f);
+      // A correlation is maximised: fit the negated scores' minimum.
+      d += ParabolaOffset(-corr(e.x, e.y, e.d - 1), -e.c, -corr(e.x, e.y, e.d + 1));
     }
     disparity.at<float>(e.y, e.x) = d;
     confidence.at<float>(e.y, e.x) = std::max(0.0f, e.c);

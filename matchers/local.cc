@@ -12,6 +12,8 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/subpixel.h"
+#include "matchers/blocks/uniqueness.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -380,7 +382,6 @@ void MatchStrip(const CostModel& model, const LocalMatcherOptions& opt, int dmin
   using S = typename Types::Sum;
   using C = typename Types::Cost;
   using I = typename Types::Index;
-  using U = std::make_unsigned_t<I>;
   constexpr C kNone = Types::kNone;
   constexpr I kNoIndex = static_cast<I>(-1);
   constexpr bool kNarrow = std::is_same_v<Types, Narrow>;
@@ -501,14 +502,8 @@ void MatchStrip(const CostModel& model, const LocalMatcherOptions& opt, int dmin
     C* __restrict sec = second.data();
     if (opt.uniqueness > 0) {
       std::fill(sec, sec + w, kNone);
-      for (int di = 0; di < nd; ++di) {
-        const C* __restrict c = costs + static_cast<size_t>(di) * w;
-        // |di - bd| > 1, as one unsigned comparison.
-        for (int x = 0; x < w; ++x) {
-          const bool far = static_cast<U>(di - bdi[x] + 1) > 2u;
-          sec[x] = far ? std::min(sec[x], c[x]) : sec[x];
-        }
-      }
+      for (int di = 0; di < nd; ++di)
+        BestApartRow(di, costs + static_cast<size_t>(di) * w, bdi, w, sec);
     }
     float* out = left_disp.ptr<float>(y);
     float* rout = right_disp.ptr<float>(y);
@@ -518,16 +513,15 @@ void MatchStrip(const CostModel& model, const LocalMatcherOptions& opt, int dmin
       const int bi = static_cast<int>(bdi[x]);
       const float b = static_cast<float>(bst[x]);
       if (opt.texture > 0 && model.Textureless(y, x)) continue;
-      if (opt.uniqueness > 0 && sec[x] != kNone && static_cast<float>(sec[x]) < b * uniq) continue;
+      if (opt.uniqueness > 0 && sec[x] != kNone &&
+          !PassesUniqueness(b, static_cast<float>(sec[x]), uniq))
+        continue;
       float d = static_cast<float>(dmin + bi);
       if (opt.subpixel && bi > 0 && bi + 1 < nd) {
         const C cm = costs[static_cast<size_t>(bi - 1) * w + x];
         const C cp = costs[static_cast<size_t>(bi + 1) * w + x];
-        if (cm != kNone && cp != kNone) {
-          const float fm = static_cast<float>(cm), fp = static_cast<float>(cp);
-          const float denom = fm - 2 * b + fp;
-          if (denom > 0) d += std::clamp((fm - fp) / (2 * denom), -0.5f, 0.5f);
-        }
+        if (cm != kNone && cp != kNone)
+          d += ParabolaOffset(static_cast<float>(cm), b, static_cast<float>(cp));
       }
       out[x] = d;
     }

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/birchfield_tomasi.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -121,7 +122,7 @@ cv::Mat MatchByConnectivity(const cv::Mat& left, const cv::Mat& right, int dmin,
           const float v = l[x * ch + c];
           const float a = right_at(y, pos - 1, c), b = right_at(y, pos, c),
                       e = right_at(y, pos + 1, c);
-          dis += std::max({0.f, v - std::max({a, b, e}), std::min({a, b, e}) - v});
+          dis += DistanceToInterval(v, std::min({a, b, e}), std::max({a, b, e}));
         }
         cr[x] = dis / ch;
       }

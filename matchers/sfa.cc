@@ -10,10 +10,13 @@
 #include <utility>
 #include <vector>
 
+#include "core/disparity_ops.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/log.h"
 #include "core/parallel.h"
+#include "matchers/blocks/birchfield_tomasi.h"
+#include "matchers/blocks/winner_take_all.h"
 #include "matchers/registry.h"
 
 namespace thirdeye {
@@ -279,18 +282,8 @@ void ComputeDissimilarities(const cv::Mat& left, const cv::Mat& right, int dmin,
     auto half_range = [&](const cv::Mat& img, cv::Mat* lo, cv::Mat* hi) {
       lo->create(img.size(), img.type());
       hi->create(img.size(), img.type());
-      for (int y = 0; y < h; ++y) {
-        const float* p = img.ptr<float>(y);
-        float *a = lo->ptr<float>(y), *b = hi->ptr<float>(y);
-        for (int x = 0; x < w; ++x)
-          for (int c = 0; c < ch; ++c) {
-            const float v = p[x * ch + c];
-            const float left_half = 0.5f * (v + p[std::max(x - 1, 0) * ch + c]);
-            const float right_half = 0.5f * (v + p[std::min(x + 1, w - 1) * ch + c]);
-            a[x * ch + c] = std::min({v, left_half, right_half});
-            b[x * ch + c] = std::max({v, left_half, right_half});
-          }
-      }
+      for (int y = 0; y < h; ++y)
+        HalfSampleIntervalRow(img.ptr<float>(y), w, ch, lo->ptr<float>(y), hi->ptr<float>(y));
     };
     half_range(left, &lmin, &lmax);
     half_range(right, &rmin, &rmax);
@@ -319,11 +312,8 @@ void ComputeDissimilarities(const cv::Mat& left, const cv::Mat& right, int dmin,
         for (int c = 0; c < ch; ++c) {
           const int i = x * ch + c, j = xr * ch + c;
           if (sampling_insensitive) {
-            const float to_right =
-                std::max({0.f, l[i] - rmax.ptr<float>(y)[j], rmin.ptr<float>(y)[j] - l[i]});
-            const float to_left =
-                std::max({0.f, r[j] - lmax.ptr<float>(y)[i], lmin.ptr<float>(y)[i] - r[j]});
-            s += std::min(to_right, to_left);
+            s += BirchfieldTomasi(l[i], lmin.ptr<float>(y)[i], lmax.ptr<float>(y)[i], r[j],
+                                  rmin.ptr<float>(y)[j], rmax.ptr<float>(y)[j]);
           } else {
             s += std::abs(l[i] - r[j]);
           }
@@ -353,39 +343,37 @@ void ComputeDissimilarities(const cv::Mat& left, const cv::Mat& right, int dmin,
 
 // Winner-take-all for the left image and for the right image (whose cost at
 // (xr, d) is the left cost at (xr + d, d)) on one row; returns the left
-// disparity index of every pixel whose right match agrees, -1 elsewhere.
+// disparity index of every pixel whose right match agrees exactly (the
+// left-right check with no tolerance), -1 elsewhere. `cost`, `left_disp` and
+// `right_disp` are scratch rows.
 void CrossCheckedRow(int y, int w, int nd, int dmin, float wgt, const std::vector<float>& sad,
-                     const std::vector<float>& grad, std::vector<int>* left_best,
-                     std::vector<int>* right_best, std::vector<float>* right_cost,
+                     const std::vector<float>& grad, std::vector<float>* cost,
+                     std::vector<float>* left_disp, std::vector<float>* right_disp,
                      std::vector<int>* reliable) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
   const size_t row = static_cast<size_t>(y) * w * nd;
-  right_cost->assign(w, std::numeric_limits<float>::infinity());
-  right_best->assign(w, -1);
+  cost->resize(static_cast<size_t>(w) * nd);
+  float* c = cost->data();  // [x][k], as sad and grad
+  for (size_t i = 0; i < cost->size(); ++i) c[i] = (1 - wgt) * sad[row + i] + wgt * grad[row + i];
+  left_disp->resize(w);
+  right_disp->resize(w);
+  std::vector<int>& left_best = *reliable;
+  left_best.resize(w);
   for (int x = 0; x < w; ++x) {
-    const float* s = sad.data() + row + static_cast<size_t>(x) * nd;
-    const float* g = grad.data() + row + static_cast<size_t>(x) * nd;
-    float best = std::numeric_limits<float>::infinity();
-    int arg = 0;
-    for (int k = 0; k < nd; ++k) {
-      const float c = (1 - wgt) * s[k] + wgt * g[k];
-      if (c < best) {
-        best = c;
-        arg = k;
-      }
-      const int xr = x - (dmin + k);
-      if (xr >= 0 && c < (*right_cost)[xr]) {
-        (*right_cost)[xr] = c;
-        (*right_best)[xr] = k;
-      }
-    }
-    (*left_best)[x] = arg;
+    const float* cx = c + static_cast<size_t>(x) * nd;
+    // Index 0 when no cost is finite, as the paper's argmin over all of them.
+    left_best[x] = std::max(WinnerTakeAll(nd, kInf, [&](int k) { return cx[k]; }).index, 0);
+    (*left_disp)[x] = static_cast<float>(dmin + left_best[x]);
+    const int rk = RightWinnerTakeAll(x, dmin, nd, w, kInf, [&](int k, int xl) {
+                     return c[static_cast<size_t>(xl) * nd + k];
+                   }).index;
+    (*right_disp)[x] =
+        rk >= 0 ? static_cast<float>(dmin + rk) : std::numeric_limits<float>::quiet_NaN();
   }
-  reliable->assign(w, -1);
-  for (int x = 0; x < w; ++x) {
-    const int k = (*left_best)[x];
-    const int xr = x - (dmin + k);
-    if (xr >= 0 && (*right_best)[xr] == k) (*reliable)[x] = k;
-  }
+  cv::Mat lm(1, w, CV_32FC1, left_disp->data()), rm(1, w, CV_32FC1, right_disp->data());
+  LeftRightCheck(lm, rm, 0.0f);
+  for (int x = 0; x < w; ++x)
+    if (std::isnan((*left_disp)[x])) left_best[x] = -1;
 }
 
 // The self-adapting weight: the candidate with the most cross-checked pixels
@@ -397,10 +385,11 @@ float ChooseWeight(int w, int h, int nd, int dmin, int steps, const std::vector<
     weights[i] = steps == 1 ? 0.5f : static_cast<float>(i) / (steps - 1);
   std::vector<int64_t> counts(static_cast<size_t>(h) * steps, 0);
   ParallelFor(0, h, [&](int64_t y) {
-    std::vector<int> lb(w), rb, rel;
-    std::vector<float> rc;
+    std::vector<float> cost, ld, rd;
+    std::vector<int> rel;
     for (int i = 0; i < steps; ++i) {
-      CrossCheckedRow(static_cast<int>(y), w, nd, dmin, weights[i], sad, grad, &lb, &rb, &rc, &rel);
+      CrossCheckedRow(static_cast<int>(y), w, nd, dmin, weights[i], sad, grad, &cost, &ld, &rd,
+                      &rel);
       counts[static_cast<size_t>(y) * steps + i] =
           std::count_if(rel.begin(), rel.end(), [](int k) { return k >= 0; });
     }
@@ -417,9 +406,9 @@ float ChooseWeight(int w, int h, int nd, int dmin, int steps, const std::vector<
   }
   reliable->assign(static_cast<size_t>(w) * h, -1);
   ParallelFor(0, h, [&](int64_t y) {
-    std::vector<int> lb(w), rb, rel;
-    std::vector<float> rc;
-    CrossCheckedRow(static_cast<int>(y), w, nd, dmin, weights[best], sad, grad, &lb, &rb, &rc,
+    std::vector<float> cost, ld, rd;
+    std::vector<int> rel;
+    CrossCheckedRow(static_cast<int>(y), w, nd, dmin, weights[best], sad, grad, &cost, &ld, &rd,
                     &rel);
     std::copy(rel.begin(), rel.end(), reliable->begin() + static_cast<size_t>(y) * w);
   });
