@@ -12,22 +12,23 @@ TEST(BirchfieldTomasi, MidpointIsExactForDoubledIntegers) {
   EXPECT_EQ(Midpoint(3.0f, 8.0f), 5.5f);
 }
 
+// Horizontal intervals of one row of `width` pixels: lo values, then hi.
+std::vector<float> Intervals(const std::vector<float>& row, int width, int channels) {
+  std::vector<float> out(2 * row.size());
+  HalfSampleIntervalRow(row.data(), width, channels, out.data(), out.data() + row.size());
+  return out;
+}
+
 TEST(BirchfieldTomasi, HalfSampleIntervalsOfARow) {
   // One channel: 10 20 10 40. Border samples are their own neighbours.
-  const std::vector<float> row = {10, 20, 10, 40};
-  std::vector<float> lo(4), hi(4);
-  HalfSampleIntervalRow(row.data(), 4, 1, lo.data(), hi.data());
-  EXPECT_EQ(lo, (std::vector<float>{10, 15, 10, 25}));
-  EXPECT_EQ(hi, (std::vector<float>{15, 20, 25, 40}));
+  EXPECT_EQ(Intervals({10, 20, 10, 40}, 4, 1),
+            (std::vector<float>{10, 15, 10, 25, /* hi: */ 15, 20, 25, 40}));
 }
 
 TEST(BirchfieldTomasi, ChannelsAreIndependent) {
   // Two interleaved channels: (0, 100) (10, 100).
-  const std::vector<float> row = {0, 100, 10, 100};
-  std::vector<float> lo(4), hi(4);
-  HalfSampleIntervalRow(row.data(), 2, 2, lo.data(), hi.data());
-  EXPECT_EQ(lo, (std::vector<float>{0, 100, 5, 100}));
-  EXPECT_EQ(hi, (std::vector<float>{5, 100, 10, 100}));
+  EXPECT_EQ(Intervals({0, 100, 10, 100}, 2, 2),
+            (std::vector<float>{0, 100, 5, 100, /* hi: */ 5, 100, 10, 100}));
 }
 
 TEST(BirchfieldTomasi, VerticalNeighboursWidenTheInterval) {
