@@ -41,7 +41,7 @@ Winner<T> WinnerTakeAll(int n, T worst, Score score, Better better = {}) {
 // Winner-take-all for right-image pixel xr of a row `width` pixels wide, over
 // nd disparities from dmin: score(k, x_left) is the left pixel's score at
 // index k. Candidates whose left pixel would lie right of the image are left
-// out.
+// out; dmin >= 0 (the registry's input contract), so none lies left of it.
 template <typename T, typename Score, typename Better = std::less<>>
 Winner<T> RightWinnerTakeAll(int xr, int dmin, int nd, int width, T worst, Score score,
                              Better better = {}) {
