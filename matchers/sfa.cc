@@ -361,7 +361,7 @@ void CrossCheckedRow(int y, int w, int nd, int dmin, float wgt, const std::vecto
   left_best.resize(w);
   for (int x = 0; x < w; ++x) {
     const float* cx = c + static_cast<size_t>(x) * nd;
-    // Index 0 when no cost is finite, as the paper's argmin over all of them.
+    // Index 0 when no cost is finite: an argmin over all of them starts there.
     left_best[x] = std::max(WinnerTakeAll(nd, kInf, [&](int k) { return cx[k]; }).index, 0);
     (*left_disp)[x] = static_cast<float>(dmin + left_best[x]);
     const int rk = RightWinnerTakeAll(x, dmin, nd, w, kInf, [&](int k, int xl) {
