@@ -11,19 +11,19 @@
 namespace thirdeye {
 
 ParamSpec ParamSpec::Int(std::string name, int64_t def, std::string desc, double min, double max) {
-  return {std::move(name), Type::kInt, def, std::move(desc), min, max, {}};
+  return {std::move(name), Type::kInt, def, std::move(desc), min, max, {}, 0};
 }
 ParamSpec ParamSpec::Double(std::string name, double def, std::string desc, double min,
                             double max) {
-  return {std::move(name), Type::kDouble, def, std::move(desc), min, max, {}};
+  return {std::move(name), Type::kDouble, def, std::move(desc), min, max, {}, 0};
 }
 ParamSpec ParamSpec::Bool(std::string name, bool def, std::string desc) {
-  return {std::move(name), Type::kBool, def, std::move(desc), 0, 1, {}};
+  return {std::move(name), Type::kBool, def, std::move(desc), 0, 1, {}, 0};
 }
 ParamSpec ParamSpec::Choice(std::string name, std::string def, std::vector<std::string> choices,
                             std::string desc) {
-  return {std::move(name),   Type::kString, std::move(def), std::move(desc), 0, 0,
-          std::move(choices)};
+  return {
+      std::move(name), Type::kString, std::move(def), std::move(desc), 0, 0, std::move(choices), 0};
 }
 
 namespace {
@@ -86,22 +86,49 @@ const ParamSpec& ParamSet::SpecOf(const std::string& key, const std::string& own
                    InputLocation{"", 0, key, ""});
 }
 
+std::string CheckParamValue(const ParamSpec& spec, const ParamValue& value) {
+  const std::string named = spec.name + "=" + ParamValueToString(value);
+  if (spec.type == ParamSpec::Type::kString) {
+    const std::string& text = std::get<std::string>(value);
+    if (spec.choices.empty()) return "";
+    std::string list;
+    for (const auto& c : spec.choices) {
+      if (c == text) return "";
+      list += (list.empty() ? "" : ", ") + c;
+    }
+    return named + " is not one of: " + list;
+  }
+  if (spec.type == ParamSpec::Type::kBool) return "";
+  const double v = std::holds_alternative<int64_t>(value)
+                       ? static_cast<double>(std::get<int64_t>(value))
+                       : std::get<double>(value);
+  std::ostringstream msg;
+  if (!(v >= spec.min && v <= spec.max)) {
+    msg << named << " is out of range [" << spec.min << ", " << spec.max << "]";
+    return msg.str();
+  }
+  if (spec.step > 0 && std::holds_alternative<int64_t>(value)) {
+    const auto lo = static_cast<int64_t>(spec.min);
+    if ((std::get<int64_t>(value) - lo) % spec.step == 0) return "";
+    const int64_t hi = lo + (static_cast<int64_t>(spec.max) - lo) / spec.step * spec.step;
+    msg << named << " is not one of " << lo;
+    if (hi - lo > 2 * spec.step) msg << ", " << lo + spec.step << ", ...";
+    if (hi > lo) msg << ", " << hi;
+    return msg.str();
+  }
+  return "";
+}
+
 void ParamSet::Set(const std::string& key, const std::string& text, const std::string& owner) {
   const ParamSpec& spec = SpecOf(key, owner);
   const InputLocation where{"", 0, key, ""};
-  auto range_check = [&](double v) {
-    if (v < spec.min || v > spec.max) {
-      std::ostringstream msg;
-      msg << "value " << text << " is out of range [" << spec.min << ", " << spec.max << "]";
-      throw InputError(msg.str(), where);
-    }
-  };
+  ParamValue value;
   switch (spec.type) {
     case ParamSpec::Type::kBool:
       if (text == "true" || text == "1" || text == "yes" || text == "on")
-        values_[key] = true;
+        value = true;
       else if (text == "false" || text == "0" || text == "no" || text == "off")
-        values_[key] = false;
+        value = false;
       else
         throw InputError("expected true or false, got '" + text + "'", where);
       break;
@@ -110,8 +137,7 @@ void ParamSet::Set(const std::string& key, const std::string& text, const std::s
       auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
       if (ec != std::errc() || ptr != text.data() + text.size())
         throw InputError("expected an integer, got '" + text + "'", where);
-      range_check(static_cast<double>(v));
-      values_[key] = v;
+      value = v;
       break;
     }
     case ParamSpec::Type::kDouble: {
@@ -119,24 +145,16 @@ void ParamSet::Set(const std::string& key, const std::string& text, const std::s
       const double v = std::strtod(text.c_str(), &end);
       if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
         throw InputError("expected a finite number, got '" + text + "'", where);
-      range_check(v);
-      values_[key] = v;
+      value = v;
       break;
     }
-    case ParamSpec::Type::kString: {
-      if (!spec.choices.empty()) {
-        bool ok = false;
-        std::string list;
-        for (const auto& c : spec.choices) {
-          ok |= c == text;
-          list += (list.empty() ? "" : ", ") + c;
-        }
-        if (!ok) throw InputError("'" + text + "' is not one of: " + list, where);
-      }
-      values_[key] = text;
+    case ParamSpec::Type::kString:
+      value = text;
       break;
-    }
   }
+  if (const std::string why = CheckParamValue(spec, value); !why.empty())
+    throw InputError((owner.empty() ? "" : owner + ": ") + why, where);
+  values_[key] = std::move(value);
 }
 
 bool ParamSet::GetBool(const std::string& key) const { return std::get<bool>(values_.at(key)); }

@@ -20,6 +20,7 @@ struct ParamSpec {
   std::string description;
   double min = -1e300, max = 1e300;  // inclusive, for numbers
   std::vector<std::string> choices;  // allowed strings, if not empty
+  int64_t step = 0;                  // ints: > 0 accepts only min, min + step, ...
 
   static ParamSpec Int(std::string name, int64_t def, std::string desc, double min = -1e300,
                        double max = 1e300);
@@ -31,6 +32,12 @@ struct ParamSpec {
 };
 
 std::string ParamValueToString(const ParamValue& v);
+
+// "" when `value` is within the spec's range, step and choices; else a
+// message naming the parameter and the value ("window=102 is out of range
+// [1, 101]"). ParamSet::Set and the options tables (core/param_table.h) both
+// use it, so `--set` and a struct's Check() reject alike.
+std::string CheckParamValue(const ParamSpec& spec, const ParamValue& value);
 
 // A complete set of values for a list of specs.
 class ParamSet {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/param_table.h"
 
 namespace thirdeye {
 namespace {
@@ -43,6 +44,98 @@ TEST(ParamSet, UnknownParameterNamesTheNearestOne) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("did you mean 'window'?"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace thirdeye
+
+namespace thirdeye {
+namespace {
+
+struct InnerOptions {
+  int side = 5;
+};
+struct ToyOptions {
+  InnerOptions inner;
+  double scale = 0.5;
+  bool flag = true;
+  std::string mode = "fast";
+};
+
+const ParamTable<ToyOptions>& ToyParams() {
+  static const auto inner =
+      ParamTable<InnerOptions>().Add(&InnerOptions::side, "side", {1, 9, 2}, "odd side");
+  static const auto table = ParamTable<ToyOptions>()
+                                .Add(&ToyOptions::inner, inner)
+                                .Add(&ToyOptions::scale, "scale", {0, 1}, "a fraction")
+                                .Add(&ToyOptions::flag, "flag", "a switch")
+                                .Add(&ToyOptions::mode, "mode", {"fast", "slow"}, "a choice");
+  return table;
+}
+
+TEST(ParamTable, SpecsReadPrintAndCheckComeFromOneDeclaration) {
+  const auto specs = ToyParams().Specs(ToyOptions{});
+  ASSERT_EQ(specs.size(), 4u);
+  EXPECT_EQ(specs[0].name, "side");
+  EXPECT_EQ(std::get<int64_t>(specs[0].default_value), 5);
+  EXPECT_EQ(specs[0].step, 2);
+  EXPECT_EQ(std::get<double>(specs[1].default_value), 0.5);
+  EXPECT_EQ(specs[3].choices, (std::vector<std::string>{"fast", "slow"}));
+  ParamSet params(specs);
+  EXPECT_EQ(ToyParams().Print(ToyOptions{}), params.ToString());
+  params.Set("side", "7");
+  params.Set("scale", "0.25");
+  params.Set("flag", "false");
+  params.Set("mode", "slow");
+  ToyOptions o;
+  ToyParams().Read(params, &o);
+  EXPECT_EQ(o.inner.side, 7);
+  EXPECT_EQ(o.scale, 0.25);
+  EXPECT_FALSE(o.flag);
+  EXPECT_EQ(o.mode, "slow");
+  EXPECT_EQ(ToyParams().Print(o), params.ToString());
+  EXPECT_EQ(ToyParams().Specs(o, {"flag", "mode"}).size(), 2u);
+  // Checks name the parameter and the value; Set rejects alike.
+  EXPECT_EQ(ToyParams().Check(o), "");
+  o.inner.side = 4;
+  EXPECT_EQ(ToyParams().Check(o), "side=4 is not one of 1, 3, ..., 9");
+  o.inner.side = 11;
+  EXPECT_EQ(ToyParams().Check(o), "side=11 is out of range [1, 9]");
+  o.inner.side = 3;
+  o.scale = 1.5;
+  EXPECT_EQ(ToyParams().Check(o), "scale=1.5 is out of range [0, 1]");
+  o.scale = 1;
+  o.mode = "medium";
+  EXPECT_EQ(ToyParams().Check(o), "mode=medium is not one of: fast, slow");
+  try {
+    params.Set("side", "6", "matcher 'toy'");
+    ADD_FAILURE() << "side=6 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.message(), "matcher 'toy': side=6 is not one of 1, 3, ..., 9");
+  }
+}
+
+TEST(ParamTable, PresetSpecsKeepThePresetWhereNotSet) {
+  const auto specs = ToyParams().PresetSpecs(ToyOptions{}, {"mode"});
+  EXPECT_EQ(std::get<int64_t>(specs[0].default_value), -1);
+  EXPECT_EQ(specs[0].min, -1);
+  EXPECT_EQ(specs[0].description, "odd side (-1 = preset)");
+  EXPECT_EQ(std::get<double>(specs[1].default_value), -1.0);
+  EXPECT_EQ(std::get<std::string>(specs[2].default_value), "preset");
+  EXPECT_EQ(std::get<std::string>(specs[3].default_value), "fast");
+  ParamSet params(specs);
+  ToyOptions preset;
+  preset.inner.side = 9;
+  preset.flag = false;
+  ToyOptions o = preset;
+  ToyParams().ReadOverPreset(params, &o);
+  EXPECT_EQ(ToyParams().Print(o), ToyParams().Print(preset));
+  params.Set("side", "3");
+  params.Set("flag", "true");
+  ToyParams().ReadOverPreset(params, &o);
+  EXPECT_EQ(o.inner.side, 3);
+  EXPECT_TRUE(o.flag);
+  EXPECT_EQ(o.scale, 0.5);
 }
 
 }  // namespace
