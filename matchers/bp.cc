@@ -199,17 +199,31 @@ cv::Mat Prepare(const cv::Mat& image, bool color, double sigma) {
   return f;
 }
 
+const ParamTable<BeliefPropagationOptions>& BeliefPropagationParams() {
+  using O = BeliefPropagationOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::levels, "levels", {1, 12}, "coarse-to-fine pyramid levels")
+          .Add(&O::iterations, "iterations", {1, 1000}, "checkerboard iterations per level")
+          .Add(&O::data_weight, "data_weight", {1e-6, 1e6},
+               "lambda, weight of the data cost (the paper: 0.07)")
+          .Add(&O::data_truncation, "data_truncation", {1e-6, 1e6},
+               "absolute intensity difference at which the data cost saturates (the paper: 15)")
+          .Add(&O::disc_truncation, "disc_truncation", {1e-6, 1e6},
+               "saturation of the truncated linear smoothness cost (the paper: 1.7)")
+          .Add(&O::smoothness_slope, "smoothness_slope", {1e-6, 1e6},
+               "smoothness cost per disparity step (the paper: 1)")
+          .Add(&O::sigma, "sigma", {0, 10},
+               "Gaussian pre-smoothing of the images, 0 = none (the paper: 0.7)")
+          .Add(&O::use_color, "use_color",
+               "data cost on RGB, averaged over channels, instead of luma (the paper)");
+  return table;
+}
+
 }  // namespace
 
 std::string BeliefPropagationOptions::Check() const {
-  if (levels < 1 || levels > 12) return "levels must be in [1, 12]";
-  if (iterations < 1) return "iterations must be >= 1";
-  if (!(data_weight > 0)) return "data_weight must be > 0";
-  if (!(data_truncation > 0)) return "data_truncation must be > 0";
-  if (!(disc_truncation > 0)) return "disc_truncation must be > 0";
-  if (!(smoothness_slope > 0)) return "smoothness_slope must be > 0";
-  if (sigma < 0 || sigma > 10) return "sigma must be in [0, 10]";
-  return "";
+  return BeliefPropagationParams().Check(*this);
 }
 
 BeliefPropagationMatcher::BeliefPropagationMatcher(BeliefPropagationOptions options)
@@ -283,46 +297,12 @@ MatchResult BeliefPropagationMatcher::Match(const MatchInput& in) const {
 }
 
 void RegisterBeliefPropagationMatchers(MatcherRegistry& registry) {
-  MatcherInfo info;
-  info.name = "bp";
-  info.description =
-      "efficient loopy belief propagation: truncated linear smoothness, checkerboard, pyramid";
-  info.reference =
+  registry.Register(TableMatcherInfo<BeliefPropagationMatcher>(
+      "bp",
+      "efficient loopy belief propagation: truncated linear smoothness, checkerboard, pyramid",
       "P. F. Felzenszwalb, D. P. Huttenlocher, Efficient belief propagation for early vision, "
-      "IJCV 70(1), 2006";
-  const BeliefPropagationOptions d;
-  info.params = {
-      ParamSpec::Int("levels", d.levels, "coarse-to-fine pyramid levels", 1, 12),
-      ParamSpec::Int("iterations", d.iterations, "checkerboard iterations per level", 1, 1000),
-      ParamSpec::Double("data_weight", d.data_weight,
-                        "lambda, weight of the data cost (the paper: 0.07)", 1e-6, 1e6),
-      ParamSpec::Double("data_truncation", d.data_truncation,
-                        "absolute intensity difference at which the data cost saturates (the "
-                        "paper: 15)",
-                        1e-6, 1e6),
-      ParamSpec::Double("disc_truncation", d.disc_truncation,
-                        "saturation of the truncated linear smoothness cost (the paper: 1.7)", 1e-6,
-                        1e6),
-      ParamSpec::Double("smoothness_slope", d.smoothness_slope,
-                        "smoothness cost per disparity step (the paper: 1)", 1e-6, 1e6),
-      ParamSpec::Double("sigma", d.sigma,
-                        "Gaussian pre-smoothing of the images, 0 = none (the paper: 0.7)", 0, 10),
-      ParamSpec::Bool("use_color", d.use_color,
-                      "data cost on RGB, averaged over channels, instead of luma (the paper)"),
-  };
-  info.create = [](const ParamSet& p) {
-    BeliefPropagationOptions o;
-    o.levels = static_cast<int>(p.GetInt("levels"));
-    o.iterations = static_cast<int>(p.GetInt("iterations"));
-    o.data_weight = p.GetDouble("data_weight");
-    o.data_truncation = p.GetDouble("data_truncation");
-    o.disc_truncation = p.GetDouble("disc_truncation");
-    o.smoothness_slope = p.GetDouble("smoothness_slope");
-    o.sigma = p.GetDouble("sigma");
-    o.use_color = p.GetBool("use_color");
-    return std::make_unique<BeliefPropagationMatcher>(o);
-  };
-  registry.Register(std::move(info));
+      "IJCV 70(1), 2006",
+      true, BeliefPropagationParams(), BeliefPropagationOptions{}));
 }
 
 }  // namespace thirdeye

@@ -38,26 +38,57 @@ ElasOptions ElasOptions::Middlebury() {
   return o;
 }
 
-std::string ElasOptions::Check() const {
-  if (candidate_stepsize < 1) return "candidate_stepsize must be >= 1";
-  if (!(support_threshold > 0 && support_threshold <= 1))
-    return "support_threshold must lie in (0, 1]";
-  if (support_texture < 0) return "support_texture must be >= 0";
-  if (incon_window_size < 0) return "incon_window_size must be >= 0";
-  if (incon_threshold < 0) return "incon_threshold must be >= 0";
-  if (incon_min_support < 0) return "incon_min_support must be >= 0";
-  if (grid_size < 1) return "grid_size must be >= 1";
-  if (!(beta > 0)) return "beta must be > 0";
-  if (!(gamma > 0)) return "gamma must be > 0";
-  if (!(sigma > 0)) return "sigma must be > 0";
-  if (sradius < 0) return "sradius must be >= 0";
-  if (match_texture < 0) return "match_texture must be >= 0";
-  if (lr_threshold < 0) return "lr_threshold must be >= 0";
-  if (speckle_sim_threshold < 0) return "speckle_sim_threshold must be >= 0";
-  if (speckle_size < 0) return "speckle_size must be >= 0";
-  if (ipol_gap_width < 0) return "ipol_gap_width must be >= 0";
-  return "";
+namespace {
+
+// The doc's [a/b] gives the robotics/middlebury values of the preset.
+const ParamTable<ElasOptions>& ElasParams() {
+  using O = ElasOptions;
+  constexpr double kPositive = 1e-6;  // the lower bound of a quantity that must be > 0
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::candidate_stepsize, "candidate_stepsize", {1, 100000},
+               "grid step of support point candidates, pixels [5]")
+          .Add(&O::support_threshold, "support_threshold", {kPositive, 1},
+               "max best/second-best descriptor cost ratio of a support point [0.85/0.95]")
+          .Add(&O::support_texture, "support_texture", {0, 100000},
+               "min descriptor texture of a support point [10]")
+          .Add(&O::incon_window_size, "incon_window_size", {0, 100000},
+               "half-size, in grid cells, of the support consistency window [5]")
+          .Add(&O::incon_threshold, "incon_threshold", {0, 100000},
+               "disparity difference counted as agreement [5]")
+          .Add(&O::incon_min_support, "incon_min_support", {0, 100000},
+               "agreeing neighbours a support point needs [5]")
+          .Add(&O::add_corners, "add_corners",
+               "extrapolate support points to the image corners [false/true]")
+          .Add(&O::grid_size, "grid_size", {1, 100000},
+               "cell size of the candidate disparity grid, pixels [20]")
+          .Add(&O::beta, "beta", {kPositive, 1e6},
+               "weight of the descriptor cost in the energy [0.03]")
+          .Add(&O::gamma, "gamma", {kPositive, 1e6}, "uniform part of the planar prior [3/5]")
+          .Add(&O::sigma, "sigma", {kPositive, 1e6},
+               "standard deviation of the planar prior, pixels [1]")
+          .Add(&O::sradius, "sradius", {0, 100000},
+               "disparities tried on either side of the plane [2/3]")
+          .Add(&O::match_texture, "match_texture", {0, 100000},
+               "min descriptor texture of a matched pixel, 0 = match all [1/0]")
+          .Add(&O::lr_threshold, "lr_threshold", {0, 100000},
+               "left-right check tolerance, pixels [2/1]")
+          .Add(&O::speckle_sim_threshold, "speckle_sim_threshold", {0, 1e6},
+               "disparity step allowed inside one speckle [1]")
+          .Add(&O::speckle_size, "speckle_size", {0, 100000},
+               "connected regions up to this size are removed [200]")
+          .Add(&O::ipol_gap_width, "ipol_gap_width", {0, 100000},
+               "longest gap filled by interpolation [3/5000]")
+          .Add(&O::filter_median, "filter_median", "3x3 median filter at the end [false/true]")
+          .Add(&O::filter_adaptive_mean, "filter_adaptive_mean",
+               "edge-aware mean filter at the end [true/false]")
+          .Add(&O::subpixel, "subpixel", "parabola fit on the MAP energy around the winner");
+  return table;
 }
+
+}  // namespace
+
+std::string ElasOptions::Check() const { return ElasParams().Check(*this); }
 
 namespace {
 
@@ -568,88 +599,36 @@ MatchResult ElasMatcher::Match(const MatchInput& in, ElasReport* report) const {
 
 namespace {
 
-// Preset-dependent parameters: -1 (or "preset") takes the preset's value.
 ElasOptions ElasOptionsFromParams(const ParamSet& p) {
   ElasOptions o =
       p.GetString("preset") == "middlebury" ? ElasOptions::Middlebury() : ElasOptions::Robotics();
-  auto int_or = [&](const char* key, int& field) {
-    if (p.GetInt(key) >= 0) field = static_cast<int>(p.GetInt(key));
-  };
-  auto double_or = [&](const char* key, double& field) {
-    if (p.GetDouble(key) >= 0) field = p.GetDouble(key);
-  };
-  auto bool_or = [&](const char* key, bool& field) {
-    const std::string& v = p.GetString(key);
-    if (v != "preset") field = v == "true";
-  };
-  int_or("candidate_stepsize", o.candidate_stepsize);
-  double_or("support_threshold", o.support_threshold);
-  int_or("support_texture", o.support_texture);
-  int_or("incon_window_size", o.incon_window_size);
-  int_or("incon_threshold", o.incon_threshold);
-  int_or("incon_min_support", o.incon_min_support);
-  bool_or("add_corners", o.add_corners);
-  int_or("grid_size", o.grid_size);
-  double_or("beta", o.beta);
-  double_or("gamma", o.gamma);
-  double_or("sigma", o.sigma);
-  int_or("sradius", o.sradius);
-  int_or("match_texture", o.match_texture);
-  int_or("lr_threshold", o.lr_threshold);
-  double_or("speckle_sim_threshold", o.speckle_sim_threshold);
-  int_or("speckle_size", o.speckle_size);
-  int_or("ipol_gap_width", o.ipol_gap_width);
-  bool_or("filter_median", o.filter_median);
-  bool_or("filter_adaptive_mean", o.filter_adaptive_mean);
-  o.subpixel = p.GetBool("subpixel");
+  ElasParams().ReadOverPreset(p, &o);
   return o;
 }
 
 }  // namespace
 
 void RegisterElasMatcher(MatcherRegistry& registry) {
-  const std::vector<std::string> tri = {"preset", "true", "false"};
-  auto i = [](const char* name, const char* doc) {
-    return ParamSpec::Int(name, -1, std::string(doc) + " (-1 = preset)", -1, 100000);
+  MatcherInfo info;
+  info.name = "elas";
+  info.description = "support points + Delaunay planar prior, per-pixel MAP over few candidates";
+  info.reference = "Geiger, Roser & Urtasun, ACCV 2010";
+  info.params = {ParamSpec::Choice(
+      "preset", "robotics", {"robotics", "middlebury"},
+      "parameter set of the paper: robotics (sparse, fast) or middlebury (dense)")};
+  // Every parameter but subpixel (an extension, off in both) defaults to the preset's value.
+  for (auto& s : ElasParams().PresetSpecs(ElasOptions::Robotics(), {"subpixel"}))
+    info.params.push_back(std::move(s));
+  info.create = [](const ParamSet& p) -> std::unique_ptr<Matcher> {
+    const ElasOptions o = ElasOptionsFromParams(p);
+    if (const std::string why = o.Check(); !why.empty()) throw InputError("matcher 'elas': " + why);
+    return std::make_unique<ElasMatcher>(o);
   };
-  auto f = [](const char* name, const char* doc) {
-    return ParamSpec::Double(name, -1, std::string(doc) + " (-1 = preset)", -1, 1e6);
+  info.options_text = [](const ParamSet& p) {
+    return ElasParams().Print(ElasOptionsFromParams(p));
   };
-  auto b = [&](const char* name, const char* doc) {
-    return ParamSpec::Choice(name, "preset", tri, doc);
-  };
-  std::vector<ParamSpec> specs = {
-      ParamSpec::Choice(
-          "preset", "robotics", {"robotics", "middlebury"},
-          "parameter set of the paper: robotics (sparse, fast) or middlebury (dense)"),
-      i("candidate_stepsize", "grid step of support point candidates, pixels [5]"),
-      f("support_threshold",
-        "max best/second-best descriptor cost ratio of a support point [0.85/0.95]"),
-      i("support_texture", "min descriptor texture of a support point [10]"),
-      i("incon_window_size", "half-size, in grid cells, of the support consistency window [5]"),
-      i("incon_threshold", "disparity difference counted as agreement [5]"),
-      i("incon_min_support", "agreeing neighbours a support point needs [5]"),
-      b("add_corners", "extrapolate support points to the image corners [false/true]"),
-      i("grid_size", "cell size of the candidate disparity grid, pixels [20]"),
-      f("beta", "weight of the descriptor cost in the energy [0.03]"),
-      f("gamma", "uniform part of the planar prior [3/5]"),
-      f("sigma", "standard deviation of the planar prior, pixels [1]"),
-      i("sradius", "disparities tried on either side of the plane [2/3]"),
-      i("match_texture", "min descriptor texture of a matched pixel, 0 = match all [1/0]"),
-      i("lr_threshold", "left-right check tolerance, pixels [2/1]"),
-      f("speckle_sim_threshold", "disparity step allowed inside one speckle [1]"),
-      i("speckle_size", "connected regions up to this size are removed [200]"),
-      i("ipol_gap_width", "longest gap filled by interpolation [3/5000]"),
-      b("filter_median", "3x3 median filter at the end [false/true]"),
-      b("filter_adaptive_mean", "edge-aware mean filter at the end [true/false]"),
-      ParamSpec::Bool("subpixel", false, "parabola fit on the MAP energy around the winner"),
-  };
-  registry.Register({"elas",
-                     "support points + Delaunay planar prior, per-pixel MAP over few candidates",
-                     "Geiger, Roser & Urtasun, ACCV 2010", specs, true,
-                     [](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       return std::make_unique<ElasMatcher>(ElasOptionsFromParams(p));
-                     }});
+  info.default_options_text = ElasParams().Print(ElasOptions::Robotics());
+  registry.Register(std::move(info));
 }
 
 }  // namespace thirdeye

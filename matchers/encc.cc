@@ -14,14 +14,29 @@
 
 namespace thirdeye {
 
-std::string EnccOptions::Check() const {
-  if (window < 3 || window % 2 == 0) return "window must be odd and >= 3";
-  if (!(max_step > 0)) return "max_step must be > 0";
-  if (!(lr_max_diff >= 0)) return "lr_max_diff must be >= 0";
-  if (!(uniqueness >= 0)) return "uniqueness must be >= 0";
-  if (!(prefilter_sigma >= 0)) return "prefilter_sigma must be >= 0";
-  return "";
+namespace {
+
+const ParamTable<EnccOptions>& EnccParams() {
+  using O = EnccOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::window, "window", {3, 101, 2}, "side of the square correlation window (odd)")
+          .Add(&O::prefilter_sigma, "prefilter_sigma", {0, 10},
+               "Gaussian pre-smoothing of both images, pixels (0 = off)")
+          .Add(&O::subpixel, "subpixel", "apply the closed-form subpixel step")
+          .Add(&O::max_step, "max_step", {0.01, 10},
+               "subpixel steps of at least this magnitude are not applied, pixels")
+          .Add(&O::uniqueness, "uniqueness", {0, 1000},
+               "percent margin of the best score's distance to 1 over any non-adjacent "
+               "disparity (0 = off)")
+          .Add(&O::lr_check, "lr_check", "invalidate pixels failing the left-right check")
+          .Add(&O::lr_max_diff, "lr_max_diff", {0, 1000}, "largest left-right disagreement kept");
+  return table;
 }
+
+}  // namespace
+
+std::string EnccOptions::Check() const { return EnccParams().Check(*this); }
 
 EnccStep EnccClosedForm(double rho, double rho1, double a, double lambda) {
   // Correlation of l with (1 - t) r_d + t r_(d+1) is maximal where the
@@ -187,38 +202,9 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
 }
 
 void RegisterEnccMatcher(MatcherRegistry& registry) {
-  const EnccOptions def;
-  std::vector<ParamSpec> specs = {
-      ParamSpec::Int("window", def.window, "side of the square correlation window (odd)", 3, 101),
-      ParamSpec::Double("prefilter_sigma", def.prefilter_sigma,
-                        "Gaussian pre-smoothing of both images, pixels (0 = off)", 0, 10),
-      ParamSpec::Bool("subpixel", def.subpixel, "apply the closed-form subpixel step"),
-      ParamSpec::Double("max_step", def.max_step,
-                        "subpixel steps of at least this magnitude are not applied, pixels", 0.01,
-                        10),
-      ParamSpec::Double("uniqueness", def.uniqueness,
-                        "percent margin of the best score's distance to 1 over any non-adjacent "
-                        "disparity (0 = off)",
-                        0, 1000),
-      ParamSpec::Bool("lr_check", def.lr_check, "invalidate pixels failing the left-right check"),
-      ParamSpec::Double("lr_max_diff", def.lr_max_diff, "largest left-right disagreement kept", 0,
-                        1000),
-  };
-  registry.Register({"encc",
-                     "enhanced correlation coefficient: interpolated zero-mean NCC, closed-form "
-                     "subpixel",
-                     "Psarakis & Evangelidis, ICCV 2005", specs, true,
-                     [](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       EnccOptions o;
-                       o.window = static_cast<int>(p.GetInt("window"));
-                       o.prefilter_sigma = p.GetDouble("prefilter_sigma");
-                       o.subpixel = p.GetBool("subpixel");
-                       o.max_step = p.GetDouble("max_step");
-                       o.uniqueness = p.GetDouble("uniqueness");
-                       o.lr_check = p.GetBool("lr_check");
-                       o.lr_max_diff = p.GetDouble("lr_max_diff");
-                       return std::make_unique<EnccMatcher>(o);
-                     }});
+  registry.Register(TableMatcherInfo<EnccMatcher>(
+      "encc", "enhanced correlation coefficient: interpolated zero-mean NCC, closed-form subpixel",
+      "Psarakis & Evangelidis, ICCV 2005", true, EnccParams(), EnccOptions{}));
 }
 
 }  // namespace thirdeye

@@ -14,14 +14,32 @@
 
 namespace thirdeye {
 
+namespace {
+
+const ParamTable<FbsOptions>& FbsParams() {
+  using O = FbsOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::window, "window", {1, 201}, "support window side, an odd multiple of block")
+          .Add(&O::block, "block", {1, 31, 2}, "block side of the block-wise weights (odd)")
+          .Add(&O::gamma_c, "gamma_c", {1e-3, 1e4},
+               "colour similarity scale (CIELab distance for RGB, grey levels for grey)")
+          .Add(&O::gamma_s, "gamma_s", {1e-3, 1e4}, "spatial proximity scale, pixels")
+          .Add(&O::truncation, "truncation", {1e-3, 1e4},
+               "truncation of the absolute difference summed over channels")
+          .Add(&O::subpixel, "subpixel", "parabola fit through the costs at d-1, d, d+1")
+          .Add(&O::lr_check, "lr_check", "invalidate pixels failing the left-right check")
+          .Add(&O::lr_max_diff, "lr_max_diff", {0, 1000}, "largest left-right disagreement kept");
+  return table;
+}
+
+}  // namespace
+
 std::string FbsOptions::Check() const {
-  if (block < 1 || block % 2 == 0) return "block must be odd and >= 1";
+  if (std::string why = FbsParams().Check(*this); !why.empty()) return why;
   if (window < block || window % block != 0 || (window / block) % 2 == 0)
-    return "window must be an odd multiple of block (e.g. 39 = 13 x 3)";
-  if (!(gamma_c > 0)) return "gamma_c must be > 0";
-  if (!(gamma_s > 0)) return "gamma_s must be > 0";
-  if (!(truncation > 0)) return "truncation must be > 0";
-  if (!(lr_max_diff >= 0)) return "lr_max_diff must be >= 0";
+    return "window=" + std::to_string(window) +
+           " is not an odd multiple of block=" + std::to_string(block) + " (e.g. 39 = 13 x 3)";
   return "";
 }
 
@@ -224,36 +242,9 @@ MatchResult FbsMatcher::Match(const MatchInput& in) const {
 }
 
 void RegisterFbsMatcher(MatcherRegistry& registry) {
-  const FbsOptions def;
-  std::vector<ParamSpec> specs = {
-      ParamSpec::Int("window", def.window, "support window side, an odd multiple of block", 1, 201),
-      ParamSpec::Int("block", def.block, "block side of the block-wise weights (odd)", 1, 31),
-      ParamSpec::Double("gamma_c", def.gamma_c,
-                        "colour similarity scale (CIELab distance for RGB, grey levels for grey)",
-                        1e-3, 1e4),
-      ParamSpec::Double("gamma_s", def.gamma_s, "spatial proximity scale, pixels", 1e-3, 1e4),
-      ParamSpec::Double("truncation", def.truncation,
-                        "truncation of the absolute difference summed over channels", 1e-3, 1e4),
-      ParamSpec::Bool("subpixel", def.subpixel, "parabola fit through the costs at d-1, d, d+1"),
-      ParamSpec::Bool("lr_check", def.lr_check, "invalidate pixels failing the left-right check"),
-      ParamSpec::Double("lr_max_diff", def.lr_max_diff, "largest left-right disagreement kept", 0,
-                        1000),
-  };
-  registry.Register({"fbs",
-                     "block-wise adaptive support weights (fast bilateral), truncated AD, WTA",
-                     "Mattoccia, Giardino & Gambini, ACCV 2009", specs, true,
-                     [](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       FbsOptions o;
-                       o.window = static_cast<int>(p.GetInt("window"));
-                       o.block = static_cast<int>(p.GetInt("block"));
-                       o.gamma_c = p.GetDouble("gamma_c");
-                       o.gamma_s = p.GetDouble("gamma_s");
-                       o.truncation = p.GetDouble("truncation");
-                       o.subpixel = p.GetBool("subpixel");
-                       o.lr_check = p.GetBool("lr_check");
-                       o.lr_max_diff = p.GetDouble("lr_max_diff");
-                       return std::make_unique<FbsMatcher>(o);
-                     }});
+  registry.Register(TableMatcherInfo<FbsMatcher>(
+      "fbs", "block-wise adaptive support weights (fast bilateral), truncated AD, WTA",
+      "Mattoccia, Giardino & Gambini, ACCV 2009", true, FbsParams(), FbsOptions{}));
 }
 
 }  // namespace thirdeye

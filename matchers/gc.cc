@@ -450,22 +450,51 @@ class KzProblem {
 
 }  // namespace
 
+namespace {
+
+const ParamTable<GraphCutOptions>& GraphCutParams() {
+  using O = GraphCutOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::moves, "moves", {"expansion", "swap"},
+               "alpha-expansion (the paper) or alpha-beta swap moves")
+          .Add(&O::max_iterations, "max_iterations", {1, 100},
+               "maximum sweeps over all moves (stops earlier when none lowers the energy; "
+               "Kolmogorov's code: 4)")
+          .Add(&O::occlusion_cost, "occlusion_cost", {0, 7500},
+               "K, cost of an occluded pixel; 0 = automatic (mean k-th smallest data cost, k = "
+               "max(3, (labels + 2) / 4))")
+          .Add(&O::smoothness, "smoothness", {0, 7500},
+               "lambda: Potts penalty 3 lambda in flat regions, lambda across edges; 0 = "
+               "automatic (K / 5)")
+          .Add(&O::edge_threshold, "edge_threshold", {0, 255},
+               "intensity difference from which a neighbour pair is an edge")
+          .Add(&O::data_cost, "data_cost", {"l1", "l2"},
+               "L1 or squared truncated Birchfield-Tomasi distance")
+          .Add(&O::cutoff, "cutoff", {1, 255}, "truncation of the intensity distance")
+          .Add(&O::subpixel_neighbours, "subpixel_neighbours", {2, 4, 2},
+               "neighbours spanning the Birchfield-Tomasi interval: 2 (horizontal) or 4 (also "
+               "vertical, as Kolmogorov's code)")
+          .Add(&O::gradient_weight, "gradient_weight", {0, 100},
+               "weight of the horizontal luma derivative matched as one more channel (0 = "
+               "intensities only: the faithful KZ2 energy)")
+          .Add(&O::subpixel, "subpixel",
+               "sub-pixel offsets in (-0.5, 0.5) from the costs of same-label 5x5 patches; "
+               "rounding gives back the labels")
+          .Add(&O::random_order, "random_order",
+               "visit the moves in a seeded random order each sweep")
+          .Add(&O::seed, "seed", {0, 2147483647}, "seed of the move order");
+  return table;
+}
+
+}  // namespace
+
 std::string GraphCutOptions::Check() const {
-  if (moves != "expansion" && moves != "swap")
-    return "moves must be 'expansion' or 'swap', got '" + moves + "'";
-  if (max_iterations < 1) return "max_iterations must be >= 1";
-  if (occlusion_cost < 0) return "occlusion_cost (K) must be >= 0 (0 = automatic)";
-  if (smoothness < 0) return "smoothness (lambda) must be >= 0 (0 = automatic)";
-  if (edge_threshold < 0) return "edge_threshold must be >= 0";
-  if (data_cost != "l1" && data_cost != "l2")
-    return "data_cost must be 'l1' or 'l2', got '" + data_cost + "'";
-  if (!(cutoff > 0) || cutoff > 255) return "cutoff must be in (0, 255]";
-  if (!(gradient_weight >= 0) || gradient_weight > 100)
-    return "gradient_weight must be in [0, 100]";
-  if (subpixel_neighbours != 2 && subpixel_neighbours != 4)
-    return "subpixel_neighbours must be 2 or 4";
+  if (std::string why = GraphCutParams().Check(*this); !why.empty()) return why;
   if (occlusion_cost * CostScale(data_cost) > 30000 || smoothness * CostScale(data_cost) > 30000)
-    return "occlusion_cost and smoothness must stay below 7500 (l2) or 1875 (l1)";
+    return "occlusion_cost=" + ParamValueToString(occlusion_cost) +
+           " and smoothness=" + ParamValueToString(smoothness) +
+           " must stay below 7500 (l2) or 1875 (l1)";
   return "";
 }
 
@@ -542,66 +571,12 @@ MatchResult GraphCutMatcher::Match(const MatchInput& in, GraphCutReport* report)
 }
 
 void RegisterGraphCutMatchers(MatcherRegistry& registry) {
-  MatcherInfo info;
-  info.name = "gc";
-  info.description =
-      "graph cuts with occlusions: assignments, uniqueness, Potts smoothness, expansion moves";
-  info.reference =
-      "V. Kolmogorov, R. Zabih, Computing visual correspondence with occlusions using graph "
-      "cuts, ICCV 2001; V. Kolmogorov, P. Monasse, P. Tan, IPOL 2014";
-  const GraphCutOptions d;
-  info.params = {
-      ParamSpec::Choice("moves", d.moves, {"expansion", "swap"},
-                        "alpha-expansion (the paper) or alpha-beta swap moves"),
-      ParamSpec::Int("max_iterations", d.max_iterations,
-                     "maximum sweeps over all moves (stops earlier when none lowers the energy; "
-                     "Kolmogorov's code: 4)",
-                     1, 100),
-      ParamSpec::Double("occlusion_cost", d.occlusion_cost,
-                        "K, cost of an occluded pixel; 0 = automatic (mean k-th smallest data "
-                        "cost, k = max(3, (labels + 2) / 4))",
-                        0, 7500),
-      ParamSpec::Double("smoothness", d.smoothness,
-                        "lambda: Potts penalty 3 lambda in flat regions, lambda across edges; "
-                        "0 = automatic (K / 5)",
-                        0, 7500),
-      ParamSpec::Int("edge_threshold", d.edge_threshold,
-                     "intensity difference from which a neighbour pair is an edge", 0, 255),
-      ParamSpec::Choice("data_cost", d.data_cost, {"l1", "l2"},
-                        "L1 or squared truncated Birchfield-Tomasi distance"),
-      ParamSpec::Double("cutoff", d.cutoff, "truncation of the intensity distance", 1, 255),
-      ParamSpec::Int("subpixel_neighbours", d.subpixel_neighbours,
-                     "neighbours spanning the Birchfield-Tomasi interval: 2 (horizontal) or 4 "
-                     "(also vertical, as Kolmogorov's code)",
-                     2, 4),
-      ParamSpec::Double("gradient_weight", d.gradient_weight,
-                        "weight of the horizontal luma derivative matched as one more channel "
-                        "(0 = intensities only: the faithful KZ2 energy)",
-                        0, 100),
-      ParamSpec::Bool("subpixel", d.subpixel,
-                      "sub-pixel offsets in (-0.5, 0.5) from the costs of same-label 5x5 "
-                      "patches; rounding gives back the labels"),
-      ParamSpec::Bool("random_order", d.random_order,
-                      "visit the moves in a seeded random order each sweep"),
-      ParamSpec::Int("seed", d.seed, "seed of the move order", 0, 2147483647),
-  };
-  info.create = [](const ParamSet& p) {
-    GraphCutOptions o;
-    o.moves = p.GetString("moves");
-    o.max_iterations = static_cast<int>(p.GetInt("max_iterations"));
-    o.occlusion_cost = p.GetDouble("occlusion_cost");
-    o.smoothness = p.GetDouble("smoothness");
-    o.edge_threshold = static_cast<int>(p.GetInt("edge_threshold"));
-    o.data_cost = p.GetString("data_cost");
-    o.cutoff = p.GetDouble("cutoff");
-    o.subpixel_neighbours = static_cast<int>(p.GetInt("subpixel_neighbours"));
-    o.gradient_weight = p.GetDouble("gradient_weight");
-    o.subpixel = p.GetBool("subpixel");
-    o.random_order = p.GetBool("random_order");
-    o.seed = static_cast<int>(p.GetInt("seed"));
-    return std::make_unique<GraphCutMatcher>(o);
-  };
-  registry.Register(std::move(info));
+  registry.Register(TableMatcherInfo<GraphCutMatcher>(
+      "gc",
+      "graph cuts with occlusions: assignments, uniqueness, Potts smoothness, expansion moves",
+      "V. Kolmogorov, R. Zabih, Computing visual correspondence with occlusions using graph cuts, "
+      "ICCV 2001; V. Kolmogorov, P. Monasse, P. Tan, IPOL 2014",
+      true, GraphCutParams(), GraphCutOptions{}));
 }
 
 }  // namespace thirdeye

@@ -16,13 +16,34 @@
 
 namespace thirdeye {
 
+namespace {
+
+const ParamTable<GcsOptions>& GcsParams() {
+  using O = GcsOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::window, "window", {3, 51, 2}, "side of the correlation window (odd)")
+          .Add(&O::tau, "tau", {-0.999, 0.999}, "growth threshold on the correlation (MNCC)")
+          .Add(&O::seed_tau, "seed_tau", {-0.999, 0.999}, "minimum correlation of a seed")
+          .Add(&O::seed_ratio, "seed_ratio", {1e-3, 1},
+               "a seed's best non-adjacent rival must correlate below this fraction of its best")
+          .Add(&O::max_seeds, "max_seeds", {1, 1000000},
+               "corners detected in the left image as seeds")
+          .Add(&O::confidence_margin, "confidence_margin", {0, 2},
+               "stable matching: required correlation margin over surviving competitors")
+          .Add(&O::greedy, "greedy",
+               "uniqueness on the fly while growing instead of the final confidently stable "
+               "matching")
+          .Add(&O::subpixel, "subpixel", "parabola fit through the correlations at d-1, d, d+1");
+  return table;
+}
+
+}  // namespace
+
 std::string GcsOptions::Check() const {
-  if (window < 3 || window % 2 == 0) return "window must be odd and >= 3";
-  if (!(tau > -1 && tau < 1)) return "tau must lie in (-1, 1)";
-  if (!(seed_tau >= tau && seed_tau < 1)) return "seed_tau must lie in [tau, 1)";
-  if (!(seed_ratio > 0 && seed_ratio <= 1)) return "seed_ratio must lie in (0, 1]";
-  if (max_seeds < 1) return "max_seeds must be >= 1";
-  if (!(confidence_margin >= 0)) return "confidence_margin must be >= 0";
+  if (std::string why = GcsParams().Check(*this); !why.empty()) return why;
+  if (seed_tau < tau)
+    return "seed_tau=" + ParamValueToString(seed_tau) + " is below tau=" + ParamValueToString(tau);
   return "";
 }
 
@@ -258,43 +279,11 @@ MatchResult GcsMatcher::Match(const MatchInput& in, GcsReport* report) const {
 }
 
 void RegisterGcsMatcher(MatcherRegistry& registry) {
-  const GcsOptions def;
-  std::vector<ParamSpec> specs = {
-      ParamSpec::Int("window", def.window, "side of the correlation window (odd)", 3, 51),
-      ParamSpec::Double("tau", def.tau, "growth threshold on the correlation (MNCC)", -0.999,
-                        0.999),
-      ParamSpec::Double("seed_tau", def.seed_tau, "minimum correlation of a seed", -0.999, 0.999),
-      ParamSpec::Double("seed_ratio", def.seed_ratio,
-                        "a seed's best non-adjacent rival must correlate below this fraction of "
-                        "its best",
-                        1e-3, 1),
-      ParamSpec::Int("max_seeds", def.max_seeds, "corners detected in the left image as seeds", 1,
-                     1000000),
-      ParamSpec::Double("confidence_margin", def.confidence_margin,
-                        "stable matching: required correlation margin over surviving competitors",
-                        0, 2),
-      ParamSpec::Bool("greedy", def.greedy,
-                      "uniqueness on the fly while growing instead of the final confidently stable "
-                      "matching"),
-      ParamSpec::Bool("subpixel", def.subpixel,
-                      "parabola fit through the correlations at d-1, d, d+1"),
-  };
-  registry.Register({"gcs",
-                     "growing correspondence seeds: best-first growth from robust seeds, stable "
-                     "matching (semi-dense)",
-                     "Cech & Sara, CVPR workshop (BenCOS) 2007", specs, false,
-                     [](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       GcsOptions o;
-                       o.window = static_cast<int>(p.GetInt("window"));
-                       o.tau = p.GetDouble("tau");
-                       o.seed_tau = p.GetDouble("seed_tau");
-                       o.seed_ratio = p.GetDouble("seed_ratio");
-                       o.max_seeds = static_cast<int>(p.GetInt("max_seeds"));
-                       o.confidence_margin = p.GetDouble("confidence_margin");
-                       o.greedy = p.GetBool("greedy");
-                       o.subpixel = p.GetBool("subpixel");
-                       return std::make_unique<GcsMatcher>(o);
-                     }});
+  registry.Register(TableMatcherInfo<GcsMatcher>(
+      "gcs",
+      "growing correspondence seeds: best-first growth from robust seeds, stable matching "
+      "(semi-dense)",
+      "Cech & Sara, CVPR workshop (BenCOS) 2007", false, GcsParams(), GcsOptions{}));
 }
 
 }  // namespace thirdeye

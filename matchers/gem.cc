@@ -91,27 +91,48 @@ bool Visible(int x, int d) { return x - d >= 0; }
 
 }  // namespace
 
-std::string ErrorEnergyOptions::Check() const {
-  if (window_width < 1 || window_width % 2 == 0 || window_width > 101)
-    return "window_width must be odd and in [1, 101]";
-  if (window_height < 1 || window_height % 2 == 0 || window_height > 101)
-    return "window_height must be odd and in [1, 101]";
-  return "";
+namespace {
+
+const ParamTable<ErrorEnergyOptions>& ErrorEnergyParams() {
+  using O = ErrorEnergyOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::window_width, "window_width", {1, 101, 2},
+               "n, width of the error-energy window (odd)")
+          .Add(&O::window_height, "window_height", {1, 101, 2},
+               "m, height of the error-energy window (odd)")
+          .Add(&O::use_color, "use_color", "error energy over RGB (else luma)");
+  return table;
 }
 
-std::string GemOptions::Check() const {
-  if (const std::string e = energy.Check(); !e.empty()) return e;
-  if (averaging_iterations < 0 || averaging_iterations > 100)
-    return "averaging_iterations must be in [0, 100]";
-  if (reliability_alpha < 0) return "reliability_alpha must be >= 0 (0 = keep every pixel)";
-  return "";
+const ParamTable<GemOptions>& GemParams() {
+  using O = GemOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::energy, ErrorEnergyParams())
+          .Add(&O::averaging_iterations, "averaging_iterations", {0, 100},
+               "passes of 3x3 averaging over each energy slice")
+          .Add(&O::reliability_alpha, "reliability_alpha", {0, 1e6},
+               "pixels whose energy exceeds alpha times the mean are unreliable (NaN); 0 = keep "
+               "all");
+  return table;
 }
 
-std::string LineGrowingOptions::Check() const {
-  if (const std::string e = energy.Check(); !e.empty()) return e;
-  if (!(threshold_factor > 0)) return "threshold_factor must be > 0";
-  return "";
+const ParamTable<LineGrowingOptions>& LineGrowingParams() {
+  using O = LineGrowingOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::energy, ErrorEnergyParams())
+          .Add(&O::threshold_factor, "threshold_factor", {1e-6, 1e6},
+               "growth threshold as a multiple of the mean best error energy");
+  return table;
 }
+
+}  // namespace
+
+std::string ErrorEnergyOptions::Check() const { return ErrorEnergyParams().Check(*this); }
+std::string GemOptions::Check() const { return GemParams().Check(*this); }
+std::string LineGrowingOptions::Check() const { return LineGrowingParams().Check(*this); }
 
 GemMatcher::GemMatcher(GemOptions options) : options_(std::move(options)) {
   if (const std::string e = options_.Check(); !e.empty()) throw InputError("gem: " + e);
@@ -186,64 +207,13 @@ void RegisterGemMatchers(MatcherRegistry& registry) {
   const std::string reference =
       "B. B. Alagoz, Obtaining depth maps from color images by region based stereo matching "
       "algorithms, 2008 (arXiv:0812.1340)";
-  auto energy_params = [](const ErrorEnergyOptions& d) {
-    return std::vector<ParamSpec>{
-        ParamSpec::Int("window_width", d.window_width, "n, width of the error-energy window (odd)",
-                       1, 101),
-        ParamSpec::Int("window_height", d.window_height,
-                       "m, height of the error-energy window (odd)", 1, 101),
-        ParamSpec::Bool("use_color", d.use_color, "error energy over RGB (else luma)"),
-    };
-  };
-  auto energy_from = [](const ParamSet& p) {
-    ErrorEnergyOptions o;
-    o.window_width = static_cast<int>(p.GetInt("window_width"));
-    o.window_height = static_cast<int>(p.GetInt("window_height"));
-    o.use_color = p.GetBool("use_color");
-    return o;
-  };
-  {
-    MatcherInfo info;
-    info.name = "gem";
-    info.description =
-        "global error energy minimisation: window error energy smoothed by iterative averaging";
-    info.reference = reference;
-    const GemOptions d;
-    info.params = energy_params(d.energy);
-    info.params.push_back(ParamSpec::Int("averaging_iterations", d.averaging_iterations,
-                                         "passes of 3x3 averaging over each energy slice", 0, 100));
-    info.params.push_back(ParamSpec::Double(
-        "reliability_alpha", d.reliability_alpha,
-        "pixels whose energy exceeds alpha times the mean are unreliable (NaN); 0 = keep all", 0,
-        1e6));
-    info.create = [energy_from](const ParamSet& p) {
-      GemOptions o;
-      o.energy = energy_from(p);
-      o.averaging_iterations = static_cast<int>(p.GetInt("averaging_iterations"));
-      o.reliability_alpha = p.GetDouble("reliability_alpha");
-      return std::make_unique<GemMatcher>(o);
-    };
-    registry.Register(std::move(info));
-  }
-  {
-    MatcherInfo info;
-    info.name = "lgbs";
-    info.description = "line growing along rows from low-energy root points";
-    info.reference = reference;
-    info.dense = false;
-    const LineGrowingOptions d;
-    info.params = energy_params(d.energy);
-    info.params.push_back(ParamSpec::Double(
-        "threshold_factor", d.threshold_factor,
-        "growth threshold as a multiple of the mean best error energy", 1e-6, 1e6));
-    info.create = [energy_from](const ParamSet& p) {
-      LineGrowingOptions o;
-      o.energy = energy_from(p);
-      o.threshold_factor = p.GetDouble("threshold_factor");
-      return std::make_unique<LineGrowingMatcher>(o);
-    };
-    registry.Register(std::move(info));
-  }
+  registry.Register(TableMatcherInfo<GemMatcher>(
+      "gem",
+      "global error energy minimisation: window error energy smoothed by iterative averaging",
+      reference, true, GemParams(), GemOptions{}));
+  registry.Register(TableMatcherInfo<LineGrowingMatcher>(
+      "lgbs", "line growing along rows from low-energy root points", reference, false,
+      LineGrowingParams(), LineGrowingOptions{}));
 }
 
 }  // namespace thirdeye

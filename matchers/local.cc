@@ -16,26 +16,77 @@
 
 namespace thirdeye {
 
-std::string LocalMatcherOptions::Check() const {
-  if (window < 1 || window % 2 == 0 || window > 101)
-    return "window must be odd and in [1, 101], got " + std::to_string(window);
-  if (cost == LocalCost::kCensus) {
-    if (census_width < 3 || census_width % 2 == 0 || census_height < 1 || census_height % 2 == 0)
-      return "census window sides must be odd (width >= 3)";
-    if (census_width * census_height > 65)
-      return "census window must hold at most 65 pixels (64 comparison bits)";
+namespace {
+
+// Table order is the order of `thirdeye list` and of the job keys.
+const ParamTable<LocalMatcherOptions>& LocalParams() {
+  using O = LocalMatcherOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::window, "window", {1, 101, 2}, "side of the square aggregation window (odd)")
+          .Add(&O::use_color, "use_color", "sum the cost over RGB instead of luma")
+          .Add(&O::prefilter_cap, "prefilter_cap", {0, 127},
+               "match the x-Sobel response clipped to +-cap instead of luma (0 = off)")
+          .Add(&O::census_width, "census_width", {3, 65, 2}, "census window width (odd)")
+          .Add(&O::census_height, "census_height", {1, 65, 2},
+               "census window height (odd; width*height <= 65)")
+          .Add(&O::subpixel, "subpixel", "parabola fit through the costs at d-1, d, d+1")
+          .Add(&O::lr_check, "lr_check",
+               "invalidate pixels that fail the left-right consistency check")
+          .Add(&O::lr_max_diff, "lr_max_diff", {0, 1000},
+               "largest left-right disagreement kept, pixels")
+          .Add(&O::uniqueness, "uniqueness", {0, 1000},
+               "percent margin the best cost must keep over any non-adjacent disparity "
+               "(0 = off)")
+          .Add(&O::shiftable, "shiftable", {0, 50},
+               "shiftable windows: best window centred within this many pixels in x and y "
+               "(0 = centred windows only)")
+          .Add(&O::texture, "texture", {0, 255},
+               "leave pixels whose window's standard deviation of the matched signal (luma, or "
+               "the prefiltered response) is below this without estimate (0 = off)")
+          .Add(&O::speckle_size, "speckle_size", {0, 1 << 20},
+               "remove regions of similar disparity (|step| <= 1) smaller than this (0 = off)")
+          .Add(&O::fill_holes, "fill_holes",
+               "fill invalid pixels with the background (smaller) neighbouring disparity");
+  return table;
+}
+
+// The parameters a cost does not use: they keep their defaults.
+std::vector<std::string> UnusedParams(LocalCost cost) {
+  switch (cost) {
+    case LocalCost::kSad:
+    case LocalCost::kSsd:
+      return {"census_width", "census_height"};
+    case LocalCost::kNcc:
+      return {"use_color", "prefilter_cap", "census_width", "census_height"};
+    case LocalCost::kCensus:
+      return {"use_color", "prefilter_cap"};
   }
+  return {};
+}
+
+}  // namespace
+
+LocalMatcherOptions LocalDefaults(LocalCost cost) {
+  LocalMatcherOptions o;
+  o.cost = cost;
+  if (cost != LocalCost::kSad) o.window = 11;
+  // NCC and census match luma itself: the Sobel prefilter applies to SAD/SSD only.
+  if (cost == LocalCost::kNcc || cost == LocalCost::kCensus) o.prefilter_cap = 0;
+  return o;
+}
+
+std::string LocalMatcherOptions::Check() const {
+  if (std::string why = LocalParams().Check(*this); !why.empty()) return why;
+  if (cost == LocalCost::kCensus && census_width * census_height > 65)
+    return "census window " + std::to_string(census_width) + "x" + std::to_string(census_height) +
+           " holds more than 65 pixels (64 comparison bits)";
   if (use_color && (cost == LocalCost::kCensus || cost == LocalCost::kNcc))
     return "use_color applies to sad and ssd only";
-  if (prefilter_cap < 0 || prefilter_cap > 127) return "prefilter_cap must be in [0, 127]";
   if (prefilter_cap > 0 && (cost == LocalCost::kCensus || cost == LocalCost::kNcc))
-    return "prefilter_cap applies to sad and ssd only";
-  if (prefilter_cap > 0 && use_color) return "prefilter_cap works on luma: set use_color=false";
-  if (!(lr_max_diff >= 0)) return "lr_max_diff must be >= 0";
-  if (!(uniqueness >= 0)) return "uniqueness must be >= 0";
-  if (speckle_size < 0) return "speckle_size must be >= 0";
-  if (shiftable < 0 || shiftable > 50) return "shiftable must be in [0, 50]";
-  if (!(texture >= 0)) return "texture must be >= 0";
+    return "prefilter_cap=" + std::to_string(prefilter_cap) + " applies to sad and ssd only";
+  if (prefilter_cap > 0 && use_color)
+    return "prefilter_cap=" + std::to_string(prefilter_cap) + " works on luma: set use_color=false";
   return "";
 }
 
@@ -606,97 +657,32 @@ MatchResult LocalMatcher::Match(const MatchInput& in) const {
 }
 
 LocalMatcherOptions LocalMatcherOptionsFromParams(LocalCost cost, const ParamSet& p) {
-  LocalMatcherOptions o;
-  o.cost = cost;
-  o.window = static_cast<int>(p.GetInt("window"));
-  if (cost == LocalCost::kCensus) {
-    o.census_width = static_cast<int>(p.GetInt("census_width"));
-    o.census_height = static_cast<int>(p.GetInt("census_height"));
-  }
-  if (cost == LocalCost::kSad || cost == LocalCost::kSsd) {
-    o.use_color = p.GetBool("use_color");
-    o.prefilter_cap = static_cast<int>(p.GetInt("prefilter_cap"));
-  }
-  o.subpixel = p.GetBool("subpixel");
-  o.lr_check = p.GetBool("lr_check");
-  o.lr_max_diff = p.GetDouble("lr_max_diff");
-  o.uniqueness = p.GetDouble("uniqueness");
-  o.speckle_size = static_cast<int>(p.GetInt("speckle_size"));
-  o.shiftable = static_cast<int>(p.GetInt("shiftable"));
-  o.texture = p.GetDouble("texture");
-  o.fill_holes = p.GetBool("fill_holes");
+  LocalMatcherOptions o = LocalDefaults(cost);
+  LocalParams().Read(p, &o);
   return o;
 }
 
 namespace {
 
-std::vector<ParamSpec> CommonSpecs(int default_window) {
-  return {
-      ParamSpec::Int("window", default_window, "side of the square aggregation window (odd)", 1,
-                     101),
-      ParamSpec::Bool("subpixel", true, "parabola fit through the costs at d-1, d, d+1"),
-      ParamSpec::Bool("lr_check", true,
-                      "invalidate pixels that fail the left-right consistency check"),
-      ParamSpec::Double("lr_max_diff", 1.0, "largest left-right disagreement kept, pixels", 0,
-                        1000),
-      ParamSpec::Double("uniqueness", 15,
-                        "percent margin the best cost must keep over any non-adjacent disparity "
-                        "(0 = off)",
-                        0, 1000),
-      ParamSpec::Int("shiftable", 2,
-                     "shiftable windows: best window centred within this many pixels in x and y "
-                     "(0 = centred windows only)",
-                     0, 50),
-      ParamSpec::Double("texture", 2,
-                        "leave pixels whose window's standard deviation of the matched signal "
-                        "(luma, or the prefiltered response) is below this without estimate "
-                        "(0 = off)",
-                        0, 255),
-      ParamSpec::Int(
-          "speckle_size", 0,
-          "remove regions of similar disparity (|step| <= 1) smaller than this (0 = off)", 0,
-          1 << 20),
-      ParamSpec::Bool("fill_holes", false,
-                      "fill invalid pixels with the background (smaller) neighbouring disparity"),
-  };
-}
-
 void RegisterLocal(MatcherRegistry& registry, const std::string& name, LocalCost cost,
-                   const std::string& description, const std::string& reference,
-                   std::vector<ParamSpec> extra, int window) {
-  std::vector<ParamSpec> specs = CommonSpecs(window);
-  specs.insert(specs.begin() + 1, extra.begin(), extra.end());
-  registry.Register({name, description, reference, specs, true,
-                     [cost](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       return std::make_unique<LocalMatcher>(
-                           LocalMatcherOptionsFromParams(cost, p));
-                     }});
+                   const std::string& description, const std::string& reference) {
+  registry.Register(TableMatcherInfo<LocalMatcher>(
+      name, description, reference, true, LocalParams(), LocalDefaults(cost), UnusedParams(cost)));
 }
 
 }  // namespace
 
 void RegisterLocalMatchers(MatcherRegistry& registry) {
   const std::string kTaxonomy = "Scharstein & Szeliski, IJCV 2002; the study's section 4.9";
-  const ParamSpec color =
-      ParamSpec::Bool("use_color", false, "sum the cost over RGB instead of luma");
-  const ParamSpec prefilter = ParamSpec::Int(
-      "prefilter_cap", 31, "match the x-Sobel response clipped to +-cap instead of luma (0 = off)",
-      0, 127);
   RegisterLocal(registry, "sad", LocalCost::kSad,
-                "sum of absolute differences over a square window, winner-take-all", kTaxonomy,
-                {color, prefilter}, 9);
+                "sum of absolute differences over a square window, winner-take-all", kTaxonomy);
   RegisterLocal(registry, "ssd", LocalCost::kSsd,
-                "sum of squared differences over a square window, winner-take-all", kTaxonomy,
-                {color, prefilter}, 11);
+                "sum of squared differences over a square window, winner-take-all", kTaxonomy);
   RegisterLocal(registry, "ncc", LocalCost::kNcc,
-                "zero-mean normalised cross-correlation over a square window", kTaxonomy, {}, 11);
-  RegisterLocal(
-      registry, "shd", LocalCost::kCensus,
-      "census transform matched by Hamming distance, aggregated over a square window",
-      "Zabih & Woodfill, ECCV 1994 (census); the study's eq. 6",
-      {ParamSpec::Int("census_width", 9, "census window width (odd)", 3, 65),
-       ParamSpec::Int("census_height", 7, "census window height (odd; width*height <= 65)", 1, 65)},
-      11);
+                "zero-mean normalised cross-correlation over a square window", kTaxonomy);
+  RegisterLocal(registry, "shd", LocalCost::kCensus,
+                "census transform matched by Hamming distance, aggregated over a square window",
+                "Zabih & Woodfill, ECCV 1994 (census); the study's eq. 6");
 }
 
 }  // namespace thirdeye

@@ -15,6 +15,8 @@ namespace thirdeye {
 
 enum class LocalCost { kSad, kSsd, kNcc, kCensus };
 
+// The defaults are the registered sad's; ssd, ncc and shd start from
+// LocalDefaults(cost) (local.cc), the one place their defaults differ.
 struct LocalMatcherOptions {
   LocalCost cost = LocalCost::kSad;
   int window = 9;        // aggregation window side (odd)
@@ -22,27 +24,30 @@ struct LocalMatcherOptions {
   int census_height = 7;
   bool use_color = false;  // SAD/SSD over RGB instead of luma
   // SAD/SSD on the x-Sobel response clipped to +-cap (0 = raw luma).
-  int prefilter_cap = 0;
+  int prefilter_cap = 31;
   bool subpixel = true;  // parabola fit through the costs at d-1, d, d+1
   bool lr_check = true;  // invalidate pixels failing the left-right check
   double lr_max_diff = 1.0;
   // Percent; > 0 rejects a match whose runner-up (|d' - d| > 1) costs less
   // than (1 + uniqueness/100) times the best (StereoBM's uniquenessRatio).
-  double uniqueness = 0;
+  double uniqueness = 15;
   // Regions of similar disparity smaller than this many pixels are removed
   // (after the left-right check, before filling); 0 = off.
   int speckle_size = 0;
   // Shiftable windows (taxonomy section 4.2): the aggregated cost is the
   // minimum over windows centred up to this many pixels away in x and y.
-  int shiftable = 0;
+  int shiftable = 2;
   // Windows whose standard deviation of the matched signal (luma, or the
   // prefiltered response) is below this are too textureless to match: no
   // estimate (filled later if requested).
-  double texture = 0;
+  double texture = 2;
   bool fill_holes = false;  // fill invalid pixels by background (FillHolesByBackground)
 
   std::string Check() const;
 };
+
+// The defaults of the registered matcher with this cost.
+LocalMatcherOptions LocalDefaults(LocalCost cost);
 
 class LocalMatcher final : public Matcher {
  public:

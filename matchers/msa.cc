@@ -16,19 +16,43 @@
 
 namespace thirdeye {
 
+namespace {
+
+const ParamTable<MsaOptions>& MsaParams() {
+  using O = MsaOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::max_slant, "max_slant", {0, 2},
+               "largest horizontal/vertical slant tried, disparity pixels per pixel")
+          .Add(&O::slant_steps, "slant_steps", {0, 10},
+               "slants per sign between 0 and max_slant (0 = fronto-parallel only)")
+          .Add(&O::intercept_step, "intercept_step", {0.1, 4},
+               "spacing of the disparity-field intercepts, pixels")
+          .Add(&O::window, "window", {1, 31, 2},
+               "side (odd) of the window averaging the dissimilarity")
+          .Add(&O::prefilter_cap, "prefilter_cap", {0, 1e4},
+               "match the horizontal gradient capped at this (0 = raw luma)")
+          .Add(&O::shiftable, "shiftable", {0, 15},
+               "radius of the shiftable-window minimum over window costs (0 = centred only)")
+          .Add(&O::threshold, "threshold", {0.01, 255},
+               "largest Birchfield-Tomasi dissimilarity of a match (8-bit units)")
+          .Add(&O::tolerance, "tolerance", {0, 255},
+               "a match is at most this above the pixel's best dissimilarity")
+          .Add(&O::min_region, "min_region", {1, 1e7},
+               "pixels whose largest connected match region is smaller stay unmatched")
+          .Add(&O::lr_check, "lr_check",
+               "left-right uniqueness; failing pixels are half-occlusions (NaN)")
+          .Add(&O::lr_max_diff, "lr_max_diff", {0, 1000},
+               "largest left-right disagreement kept, pixels");
+  return table;
+}
+
+}  // namespace
+
 std::string MsaOptions::Check() const {
-  if (!(max_slant >= 0 && max_slant <= 2)) return "max_slant must be in [0, 2]";
-  if (slant_steps < 0 || slant_steps > 10) return "slant_steps must be in [0, 10]";
-  if (slant_steps > 0 && !(max_slant > 0)) return "max_slant must be > 0 when slant_steps > 0";
-  if (!(intercept_step >= 0.1 && intercept_step <= 4))
-    return "intercept_step must be in [0.1, 4] pixels";
-  if (window < 1 || window % 2 == 0 || window > 31) return "window must be odd and in [1, 31]";
-  if (!(threshold > 0)) return "threshold must be > 0";
-  if (!(tolerance >= 0)) return "tolerance must be >= 0";
-  if (!(prefilter_cap >= 0)) return "prefilter_cap must be >= 0";
-  if (shiftable < 0 || shiftable > 15) return "shiftable must be in [0, 15]";
-  if (min_region < 1) return "min_region must be >= 1";
-  if (!(lr_max_diff >= 0)) return "lr_max_diff must be >= 0";
+  if (std::string why = MsaParams().Check(*this); !why.empty()) return why;
+  if (slant_steps > 0 && !(max_slant > 0))
+    return "max_slant must be > 0 when slant_steps=" + std::to_string(slant_steps) + " > 0";
   return "";
 }
 
@@ -240,59 +264,12 @@ MatchResult MsaMatcher::Match(const MatchInput& in) const {
   return result;
 }
 
-MsaOptions MsaOptionsFromParams(const ParamSet& p) {
-  MsaOptions o;
-  o.max_slant = p.GetDouble("max_slant");
-  o.slant_steps = static_cast<int>(p.GetInt("slant_steps"));
-  o.intercept_step = p.GetDouble("intercept_step");
-  o.window = static_cast<int>(p.GetInt("window"));
-  o.prefilter_cap = p.GetDouble("prefilter_cap");
-  o.shiftable = static_cast<int>(p.GetInt("shiftable"));
-  o.threshold = p.GetDouble("threshold");
-  o.tolerance = p.GetDouble("tolerance");
-  o.min_region = static_cast<int>(p.GetInt("min_region"));
-  o.lr_check = p.GetBool("lr_check");
-  o.lr_max_diff = p.GetDouble("lr_max_diff");
-  return o;
-}
-
 void RegisterMsaMatcher(MatcherRegistry& registry) {
-  const MsaOptions d;
-  std::vector<ParamSpec> specs = {
-      ParamSpec::Double("max_slant", d.max_slant,
-                        "largest horizontal/vertical slant tried, disparity pixels per pixel", 0,
-                        2),
-      ParamSpec::Int("slant_steps", d.slant_steps,
-                     "slants per sign between 0 and max_slant (0 = fronto-parallel only)", 0, 10),
-      ParamSpec::Double("intercept_step", d.intercept_step,
-                        "spacing of the disparity-field intercepts, pixels", 0.1, 4),
-      ParamSpec::Int("window", d.window, "side (odd) of the window averaging the dissimilarity", 1,
-                     31),
-      ParamSpec::Double("prefilter_cap", d.prefilter_cap,
-                        "match the horizontal gradient capped at this (0 = raw luma)", 0, 1e4),
-      ParamSpec::Int("shiftable", d.shiftable,
-                     "radius of the shiftable-window minimum over window costs (0 = centred only)",
-                     0, 15),
-      ParamSpec::Double("threshold", d.threshold,
-                        "largest Birchfield-Tomasi dissimilarity of a match (8-bit units)", 0.01,
-                        255),
-      ParamSpec::Double("tolerance", d.tolerance,
-                        "a match is at most this above the pixel's best dissimilarity", 0, 255),
-      ParamSpec::Int("min_region", d.min_region,
-                     "pixels whose largest connected match region is smaller stay unmatched", 1,
-                     1e7),
-      ParamSpec::Bool("lr_check", d.lr_check,
-                      "left-right uniqueness; failing pixels are half-occlusions (NaN)"),
-      ParamSpec::Double("lr_max_diff", d.lr_max_diff,
-                        "largest left-right disagreement kept, pixels", 0, 1000),
-  };
-  registry.Register({"msa",
-                     "connectivity-based matching under horizontal and vertical slant, with "
-                     "left-right uniqueness and explicit half-occlusions",
-                     "Ogale & Aloimonos, IJCV 2005; CVPR 2004", specs, false,
-                     [](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       return std::make_unique<MsaMatcher>(MsaOptionsFromParams(p));
-                     }});
+  registry.Register(TableMatcherInfo<MsaMatcher>(
+      "msa",
+      "connectivity-based matching under horizontal and vertical slant, with left-right "
+      "uniqueness and explicit half-occlusions",
+      "Ogale & Aloimonos, IJCV 2005; CVPR 2004", false, MsaParams(), MsaOptions{}));
 }
 
 }  // namespace thirdeye

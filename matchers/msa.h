@@ -50,7 +50,6 @@ class MsaMatcher final : public Matcher {
   MsaOptions options_;
 };
 
-MsaOptions MsaOptionsFromParams(const ParamSet& params);
 void RegisterMsaMatcher(MatcherRegistry& registry);
 
 }  // namespace thirdeye

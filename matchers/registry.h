@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+#include "core/param_table.h"
 #include "core/params.h"
 #include "matchers/matcher.h"
 
@@ -23,7 +25,45 @@ struct MatcherInfo {
   // Builds the matcher from a complete parameter set; throws InputError when
   // the combination of values is invalid (the options struct's Check()).
   std::function<std::unique_ptr<Matcher>(const ParamSet&)> create;
+  // The options struct `create` builds from a parameter set, printed
+  // "name=value ..." by its table, and the variant's defaults printed alike:
+  // a test checks that the defaults of `params` build exactly those.
+  std::function<std::string(const ParamSet&)> options_text;
+  std::string default_options_text;
 };
+
+// The entry of a matcher whose options are declared in `table`: its
+// parameters are the table's (less those named in `without`, which the
+// variant does not expose) with the defaults of `defaults`; `create` reads a
+// ParamSet into a copy of `defaults`, rejects it with the options' Check()
+// naming the matcher, and builds a MatcherT from it.
+template <class MatcherT, class Options>
+MatcherInfo TableMatcherInfo(std::string name, std::string description, std::string reference,
+                             bool dense, const ParamTable<Options>& table, const Options& defaults,
+                             const std::vector<std::string>& without = {}) {
+  auto build = [&table, defaults](const ParamSet& p) {
+    Options o = defaults;
+    table.Read(p, &o);
+    return o;
+  };
+  MatcherInfo info;
+  info.params = table.Specs(defaults, without);
+  info.create = [build, name](const ParamSet& p) -> std::unique_ptr<Matcher> {
+    const Options o = build(p);
+    if (const std::string why = o.Check(); !why.empty())
+      throw InputError("matcher '" + name + "': " + why);
+    return std::make_unique<MatcherT>(o);
+  };
+  info.options_text = [build, &table, without](const ParamSet& p) {
+    return table.Print(build(p), without);
+  };
+  info.default_options_text = table.Print(defaults, without);
+  info.name = std::move(name);
+  info.description = std::move(description);
+  info.reference = std::move(reference);
+  info.dense = dense;
+  return info;
+}
 
 class MatcherRegistry {
  public:

@@ -18,31 +18,69 @@
 
 namespace thirdeye {
 
+namespace {
+
+const ParamTable<SfaOptions>& SfaParams() {
+  using O = SfaOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::spatial_radius, "spatial_radius", {1, 100},
+               "mean-shift spatial radius hs, pixels")
+          .Add(&O::colour_radius, "colour_radius", {0.1, 255},
+               "mean-shift colour radius hr, 8-bit units")
+          .Add(&O::min_segment_size, "min_segment_size", {1, 1e6},
+               "segments smaller than this merge into their most similar neighbour")
+          .Add(&O::max_segment_size, "max_segment_size", {0, 1e8},
+               "segments larger than this are split into tiles (0 = never)")
+          .Add(&O::window, "window", {1, 31, 2}, "side of the dissimilarity window (odd)")
+          .Add(&O::reliable_window, "reliable_window", {1, 31, 2},
+               "side of the window (odd) of the winner-take-all that finds reliable pixels")
+          .Add(&O::weight_steps, "weight_steps", {1, 101},
+               "number of SAD/gradient weights tried for the most cross-checked pixels")
+          .Add(&O::cost_truncation, "cost_truncation", {0.01, 1e6},
+               "cap of the per-pixel cost in segment costs (8-bit units)")
+          .Add(&O::truncation_factor, "truncation_factor", {0, 1e3},
+               "per-pixel cost cap as a multiple of the median cost of the cross-checked "
+               "matches (0 = cost_truncation)")
+          .Add(&O::sampling_insensitive, "sampling_insensitive",
+               "colour term of Birchfield & Tomasi (insensitive to image sampling) instead of "
+               "the absolute difference")
+          .Add(&O::relative_cost, "relative_cost",
+               "each pixel's cost is taken above its own lowest cost before the cap")
+          .Add(&O::unreliable_weight, "unreliable_weight", {0, 1},
+               "weight in segment costs of pixels without a cross-checked match")
+          .Add(&O::min_reliable_fraction, "min_reliable_fraction", {0, 1},
+               "fraction of cross-checked pixels a segment needs to fit its own plane")
+          .Add(&O::min_reliable_pixels, "min_reliable_pixels", {3, 1e6},
+               "cross-checked pixels a segment needs to fit its own plane")
+          .Add(&O::refine_iterations, "refine_iterations", {0, 100},
+               "rounds of assigning segments to planes and refitting the plane set")
+          .Add(&O::plane_merge_tolerance, "plane_merge_tolerance", {0, 100},
+               "refined planes closer than this (pixels, over their segments) merge")
+          .Add(&O::smoothness, "smoothness", {0, 1e6},
+               "Potts penalty per shared border pixel between segments of different planes")
+          .Add(&O::colour_sigma, "colour_sigma", {0, 1e6},
+               "the border penalty falls as exp(-mean colour distance / colour_sigma) (0 = "
+               "border length only)")
+          .Add(&O::bp_iterations, "bp_iterations", {0, 1000}, "belief-propagation sweeps (at most)")
+          .Add(&O::fronto_planes, "fronto_planes",
+               "add a fronto-parallel plane at every integer disparity to the plane set")
+          .Add(&O::border_radius, "border_radius", {0, 15},
+               "pixels this close to another segment may take its plane when it matches better "
+               "(0 = off)")
+          .Add(&O::border_margin, "border_margin", {0, 1e6},
+               "cost advantage another segment's plane needs at a border pixel");
+  return table;
+}
+
+}  // namespace
+
 std::string SfaOptions::Check() const {
-  if (!(spatial_radius >= 1)) return "spatial_radius must be >= 1";
-  if (!(colour_radius > 0)) return "colour_radius must be > 0";
-  if (min_segment_size < 1) return "min_segment_size must be >= 1";
+  if (std::string why = SfaParams().Check(*this); !why.empty()) return why;
   if (max_segment_size != 0 && max_segment_size < 4 * min_segment_size)
-    return "max_segment_size must be 0 (no splitting) or at least 4 * min_segment_size";
-  if (window < 1 || window % 2 == 0 || window > 31)
-    return "window must be odd and in [1, 31], got " + std::to_string(window);
-  if (reliable_window < 1 || reliable_window % 2 == 0 || reliable_window > 31)
-    return "reliable_window must be odd and in [1, 31], got " + std::to_string(reliable_window);
-  if (weight_steps < 1 || weight_steps > 101) return "weight_steps must be in [1, 101]";
-  if (!(cost_truncation > 0)) return "cost_truncation must be > 0";
-  if (!(truncation_factor >= 0)) return "truncation_factor must be >= 0";
-  if (!(unreliable_weight >= 0 && unreliable_weight <= 1))
-    return "unreliable_weight must be in [0, 1]";
-  if (!(min_reliable_fraction >= 0 && min_reliable_fraction <= 1))
-    return "min_reliable_fraction must be in [0, 1]";
-  if (min_reliable_pixels < 3) return "min_reliable_pixels must be >= 3 (a plane has 3 unknowns)";
-  if (refine_iterations < 0) return "refine_iterations must be >= 0";
-  if (!(plane_merge_tolerance >= 0)) return "plane_merge_tolerance must be >= 0";
-  if (!(smoothness >= 0)) return "smoothness must be >= 0";
-  if (!(colour_sigma >= 0)) return "colour_sigma must be >= 0";
-  if (bp_iterations < 0) return "bp_iterations must be >= 0";
-  if (border_radius < 0 || border_radius > 15) return "border_radius must be in [0, 15]";
-  if (!(border_margin >= 0)) return "border_margin must be >= 0";
+    return "max_segment_size=" + std::to_string(max_segment_size) +
+           " must be 0 (no splitting) or at least 4 * min_segment_size=" +
+           std::to_string(4 * min_segment_size);
   return "";
 }
 
@@ -932,97 +970,16 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
 
 SfaOptions SfaOptionsFromParams(const ParamSet& p) {
   SfaOptions o;
-  o.spatial_radius = p.GetDouble("spatial_radius");
-  o.colour_radius = p.GetDouble("colour_radius");
-  o.min_segment_size = static_cast<int>(p.GetInt("min_segment_size"));
-  o.max_segment_size = static_cast<int>(p.GetInt("max_segment_size"));
-  o.window = static_cast<int>(p.GetInt("window"));
-  o.reliable_window = static_cast<int>(p.GetInt("reliable_window"));
-  o.weight_steps = static_cast<int>(p.GetInt("weight_steps"));
-  o.cost_truncation = p.GetDouble("cost_truncation");
-  o.truncation_factor = p.GetDouble("truncation_factor");
-  o.sampling_insensitive = p.GetBool("sampling_insensitive");
-  o.relative_cost = p.GetBool("relative_cost");
-  o.unreliable_weight = p.GetDouble("unreliable_weight");
-  o.min_reliable_fraction = p.GetDouble("min_reliable_fraction");
-  o.min_reliable_pixels = static_cast<int>(p.GetInt("min_reliable_pixels"));
-  o.refine_iterations = static_cast<int>(p.GetInt("refine_iterations"));
-  o.plane_merge_tolerance = p.GetDouble("plane_merge_tolerance");
-  o.smoothness = p.GetDouble("smoothness");
-  o.colour_sigma = p.GetDouble("colour_sigma");
-  o.bp_iterations = static_cast<int>(p.GetInt("bp_iterations"));
-  o.fronto_planes = p.GetBool("fronto_planes");
-  o.border_radius = static_cast<int>(p.GetInt("border_radius"));
-  o.border_margin = p.GetDouble("border_margin");
+  SfaParams().Read(p, &o);
   return o;
 }
 
 void RegisterSfaMatcher(MatcherRegistry& registry) {
-  const SfaOptions d;
-  std::vector<ParamSpec> specs = {
-      ParamSpec::Double("spatial_radius", d.spatial_radius, "mean-shift spatial radius hs, pixels",
-                        1, 100),
-      ParamSpec::Double("colour_radius", d.colour_radius,
-                        "mean-shift colour radius hr, 8-bit units", 0.1, 255),
-      ParamSpec::Int("min_segment_size", d.min_segment_size,
-                     "segments smaller than this merge into their most similar neighbour", 1, 1e6),
-      ParamSpec::Int("max_segment_size", d.max_segment_size,
-                     "segments larger than this are split into tiles (0 = never)", 0, 1e8),
-      ParamSpec::Int("window", d.window, "side of the dissimilarity window (odd)", 1, 31),
-      ParamSpec::Int("reliable_window", d.reliable_window,
-                     "side of the window (odd) of the winner-take-all that finds reliable pixels",
-                     1, 31),
-      ParamSpec::Int("weight_steps", d.weight_steps,
-                     "number of SAD/gradient weights tried for the most cross-checked pixels", 1,
-                     101),
-      ParamSpec::Double("cost_truncation", d.cost_truncation,
-                        "cap of the per-pixel cost in segment costs (8-bit units)", 0.01, 1e6),
-      ParamSpec::Double("truncation_factor", d.truncation_factor,
-                        "per-pixel cost cap as a multiple of the median cost of the "
-                        "cross-checked matches (0 = cost_truncation)",
-                        0, 1e3),
-      ParamSpec::Bool("sampling_insensitive", d.sampling_insensitive,
-                      "colour term of Birchfield & Tomasi (insensitive to image sampling) "
-                      "instead of the absolute difference"),
-      ParamSpec::Bool("relative_cost", d.relative_cost,
-                      "each pixel's cost is taken above its own lowest cost before the cap"),
-      ParamSpec::Double("unreliable_weight", d.unreliable_weight,
-                        "weight in segment costs of pixels without a cross-checked match", 0, 1),
-      ParamSpec::Double("min_reliable_fraction", d.min_reliable_fraction,
-                        "fraction of cross-checked pixels a segment needs to fit its own plane", 0,
-                        1),
-      ParamSpec::Int("min_reliable_pixels", d.min_reliable_pixels,
-                     "cross-checked pixels a segment needs to fit its own plane", 3, 1e6),
-      ParamSpec::Int("refine_iterations", d.refine_iterations,
-                     "rounds of assigning segments to planes and refitting the plane set", 0, 100),
-      ParamSpec::Double("plane_merge_tolerance", d.plane_merge_tolerance,
-                        "refined planes closer than this (pixels, over their segments) merge", 0,
-                        100),
-      ParamSpec::Double(
-          "smoothness", d.smoothness,
-          "Potts penalty per shared border pixel between segments of different planes", 0, 1e6),
-      ParamSpec::Double("colour_sigma", d.colour_sigma,
-                        "the border penalty falls as exp(-mean colour distance / colour_sigma) "
-                        "(0 = border length only)",
-                        0, 1e6),
-      ParamSpec::Int("bp_iterations", d.bp_iterations, "belief-propagation sweeps (at most)", 0,
-                     1000),
-      ParamSpec::Bool("fronto_planes", d.fronto_planes,
-                      "add a fronto-parallel plane at every integer disparity to the plane set"),
-      ParamSpec::Int("border_radius", d.border_radius,
-                     "pixels this close to another segment may take its plane when it matches "
-                     "better (0 = off)",
-                     0, 15),
-      ParamSpec::Double("border_margin", d.border_margin,
-                        "cost advantage another segment's plane needs at a border pixel", 0, 1e6),
-  };
-  registry.Register({"sfa",
-                     "segment-based stereo: mean-shift segments, self-adapting dissimilarity, "
-                     "disparity planes, belief propagation over segments",
-                     "Klaus, Sormann & Karner, ICPR 2006", specs, true,
-                     [](const ParamSet& p) -> std::unique_ptr<Matcher> {
-                       return std::make_unique<SfaMatcher>(SfaOptionsFromParams(p));
-                     }});
+  registry.Register(TableMatcherInfo<SfaMatcher>(
+      "sfa",
+      "segment-based stereo: mean-shift segments, self-adapting dissimilarity, disparity "
+      "planes, belief propagation over segments",
+      "Klaus, Sormann & Karner, ICPR 2006", true, SfaParams(), SfaOptions{}));
 }
 
 }  // namespace thirdeye
