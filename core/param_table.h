@@ -69,6 +69,31 @@ class ParamTable {
         [member](const Options& o) { return ParamValue(o.*member); },
         [member](Options& o, const ParamValue& v) { o.*member = std::get<std::string>(v); });
   }
+  // A choice held as an enum: `names` gives every value's name, in the order
+  // the choices are listed.
+  template <class E>
+  ParamTable& Add(E Options::*member, std::string name,
+                  std::vector<std::pair<E, std::string>> names, std::string doc) {
+    std::vector<std::string> choices;
+    for (const auto& n : names) choices.push_back(n.second);
+    return Push(
+        ParamSpec::Choice(std::move(name), "", std::move(choices), std::move(doc)),
+        [member, names](const Options& o) {
+          for (const auto& [value, text] : names)
+            if (value == o.*member) return ParamValue(text);
+          return ParamValue(std::string("(unnamed)"));  // fails the choice check
+        },
+        [member, names](Options& o, const ParamValue& v) {
+          for (const auto& [value, text] : names)
+            if (text == std::get<std::string>(v)) o.*member = value;
+        });
+  }
+  // The entry added last is left out of ParamSet::ToString (and so of job
+  // keys) while at its default: ParamSpec::OmittedAtDefault.
+  ParamTable& OmittedAtDefault() {
+    entries_.back().spec.OmittedAtDefault();
+    return *this;
+  }
   // Every entry of `inner`, for a member struct shared by several options.
   template <class Inner>
   ParamTable& Add(Inner Options::*member, const ParamTable<Inner>& inner) {

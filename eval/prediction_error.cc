@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "core/param_table.h"
 #include "eval/noise.h"
 #include "io/image_io.h"
 
@@ -47,19 +48,6 @@ std::string NameOf(const Named<Enum> (&table)[N], Enum v) {
     if (e.value == v) return e.name;
   THIRDEYE_CHECK_MSG(false, "enum value without a name");
   return "";
-}
-template <typename Enum, size_t N>
-Enum ValueOf(const Named<Enum> (&table)[N], const std::string& name) {
-  for (const auto& e : table)
-    if (name == e.name) return e.value;
-  THIRDEYE_CHECK_MSG(false, "unknown name '" + name + "' passed the choice check");
-  return table[0].value;
-}
-template <typename Enum, size_t N>
-std::vector<std::string> NamesOf(const Named<Enum> (&table)[N]) {
-  std::vector<std::string> out;
-  for (const auto& e : table) out.push_back(e.name);
-  return out;
 }
 
 // Planar float channels on the 0..255 scale in the requested colour mode.
@@ -676,42 +664,82 @@ std::string ToString(PixelSet s) { return NameOf(kPixelSets, s); }
 std::string ToString(ToleranceUnit u) { return NameOf(kUnits, u); }
 std::string ToString(WindowPolicy p) { return NameOf(kPolicies, p); }
 
+namespace {
+
+template <typename Enum, size_t N>
+std::vector<std::pair<Enum, std::string>> Pairs(const Named<Enum> (&table)[N]) {
+  std::vector<std::pair<Enum, std::string>> out;
+  for (const auto& e : table) out.emplace_back(e.value, e.name);
+  return out;
+}
+
+// Every option a user sets, declared once; the defaults are the struct's
+// member initializers. The order is that of the job keys: append new entries
+// at the end, OmittedAtDefault when their default keeps the old behaviour.
+const ParamTable<PredictionErrorOptions>& Table() {
+  using O = PredictionErrorOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::variant, "variant", Pairs(kVariants),
+               "inverse: warp the third view into the reference (the paper); forward: render "
+               "the reference into the third view (Scharstein-Szeliski)")
+          .Add(&O::comparison, "comparison", Pairs(kComparisons),
+               "window comparison of synthesized and real view")
+          .Add(&O::color, "color", Pairs(kColors), "compare luma or the RGB channels")
+          .Add(&O::window, "window", {1, 99, 2}, "odd side of the square comparison window")
+          .Add(&O::tolerance, "tolerance", {0, 1e9},
+               "sad/gain_sad: largest error counted accurate (unit: tolerance_unit)")
+          .Add(&O::tolerance_unit, "tolerance_unit", Pairs(kUnits),
+               "sad/gain_sad: mean = per pixel and channel; sum = summed over the window")
+          .Add(&O::zncc_min, "zncc_min", {-1, 1}, "zncc: smallest correlation counted accurate")
+          .Add(&O::flat_stddev, "flat_stddev", {0, 255},
+               "zncc: windows flatter than this (std, 0..255) in both views are accurate")
+          .Add(&O::census_max_fraction, "census_max_fraction", {0, 1},
+               "census: largest fraction of differing bits counted accurate")
+          .Add(&O::census_deadband, "census_deadband", {0, 255},
+               "census: neighbours within this of the centre (0..255) count as equal")
+          .Add(&O::border, "border", {0, 10000}, "pixels at the image edge that are not counted")
+          .Add(&O::window_policy, "window_policy", Pairs(kPolicies),
+               "undefined synthesized pixels in a window: left out (defined_only), make the "
+               "centre inaccurate (require_full), or count as black (black_fill)")
+          .Add(&O::pixel_set, "pixels", Pairs(kPixelSets),
+               "counted pixels: all, those visible in the third view by the map's own "
+               "z-buffer, or a mask (given in code, with the image)")
+          .Add(&O::visibility_tolerance, "visibility_tolerance", {0, 1e6},
+               "visible_third: disparity margin of the z-buffer test (px)")
+          .Add(&O::discontinuity_gap, "discontinuity_gap", {1e-6, 1e6},
+               "neighbours with a larger disparity jump are not joined (px)")
+          .Add(&O::search_radius, "search_radius", {0, 16},
+               "inverse: accurate when some disparity within +- this (px) predicts the pixel")
+          .Add(&O::informative, "informative",
+               "inverse: count only pixels whose texture would reveal an error of "
+               "informative_error px")
+          .Add(&O::informative_error, "informative_error", {0, 1e6},
+               "informative: the disparity error (px) the texture must reveal")
+          .Add(&O::informative_deadband, "informative_deadband", {0, 255},
+               "informative, census: the test's census dead band (0..255), so that noise alone "
+               "does not make a flat window informative")
+          .Add(&O::informative_deadband_sigmas, "informative_deadband_sigmas", {0, 100},
+               "informative, census: when > 0, the dead band is this many times the "
+               "reference's estimated noise sigma instead")
+          .OmittedAtDefault();
+  return table;
+}
+
+}  // namespace
+
 std::string PredictionErrorOptions::Check() const {
+  if (std::string why = Table().Check(*this); !why.empty()) return why;
   std::ostringstream why;
-  if (window < 1 || window % 2 == 0)
-    why << "window must be odd and >= 1 (got " << window << ")";
-  else if (comparison == Comparison::kCensus && window < 3)
+  if (comparison == Comparison::kCensus && window < 3)
     why << "census needs a window of at least 3 (got " << window << ")";
   else if (comparison == Comparison::kZncc && window < 3)
     why << "zncc needs a window of at least 3 (got " << window << ")";
-  else if (!(std::isfinite(tolerance) && tolerance >= 0))
-    why << "tolerance must be finite and >= 0 (got " << tolerance << ")";
-  else if (!(zncc_min >= -1 && zncc_min <= 1))
-    why << "zncc_min must lie in [-1, 1] (got " << zncc_min << ")";
-  else if (!(std::isfinite(flat_stddev) && flat_stddev >= 0))
-    why << "flat_stddev must be finite and >= 0 (got " << flat_stddev << ")";
-  else if (!(census_max_fraction >= 0 && census_max_fraction <= 1))
-    why << "census_max_fraction must lie in [0, 1] (got " << census_max_fraction << ")";
-  else if (!(std::isfinite(census_deadband) && census_deadband >= 0))
-    why << "census_deadband must be finite and >= 0 (got " << census_deadband << ")";
-  else if (!(std::isfinite(informative_deadband) && informative_deadband >= 0))
-    why << "informative_deadband must be finite and >= 0 (got " << informative_deadband << ")";
-  else if (!(std::isfinite(informative_deadband_sigmas) && informative_deadband_sigmas >= 0))
-    why << "informative_deadband_sigmas must be finite and >= 0 (got "
-        << informative_deadband_sigmas << ")";
-  else if (border < 0)
-    why << "border must be >= 0 (got " << border << ")";
   else if (pixel_set == PixelSet::kMask && (mask.empty() || mask.type() != CV_8UC1))
     why << "pixel set 'mask' needs an 8-bit one-channel mask";
-  else if (!(std::isfinite(visibility_tolerance) && visibility_tolerance >= 0))
-    why << "visibility_tolerance must be finite and >= 0 (got " << visibility_tolerance << ")";
-  else if (!(std::isfinite(discontinuity_gap) && discontinuity_gap > 0))
-    why << "discontinuity_gap must be finite and > 0 (got " << discontinuity_gap << ")";
-  else if (!(std::isfinite(search_radius) && search_radius >= 0 && search_radius <= 16))
-    why << "search_radius must lie in [0, 16] px (got " << search_radius << ")";
-  else if (informative && !(std::isfinite(informative_error) && informative_error > search_radius))
-    why << "informative_error must be finite and larger than search_radius (got "
-        << informative_error << " with search_radius " << search_radius << ")";
+  else if (informative && !(informative_error > search_radius))
+    why << "informative_error must be larger than search_radius (got " << informative_error
+        << " with search_radius " << search_radius << ")";
   else if (variant == WarpVariant::kForward && (search_radius > 0 || informative))
     why << "search_radius and informative apply to inverse warping only";
   else if (variant == WarpVariant::kForward && pixel_set != PixelSet::kAll)
@@ -720,117 +748,23 @@ std::string PredictionErrorOptions::Check() const {
 }
 
 std::vector<ParamSpec> PredictionErrorOptions::Specs() {
-  const PredictionErrorOptions d;
-  return {
-      ParamSpec::Choice("variant", ToString(d.variant), NamesOf(kVariants),
-                        "inverse: warp the third view into the reference (the paper); forward: "
-                        "render the reference into the third view (Scharstein-Szeliski)"),
-      ParamSpec::Choice("comparison", ToString(d.comparison), NamesOf(kComparisons),
-                        "window comparison of synthesized and real view"),
-      ParamSpec::Choice("color", ToString(d.color), NamesOf(kColors),
-                        "compare luma or the RGB channels"),
-      ParamSpec::Int("window", d.window, "odd side of the square comparison window", 1, 99),
-      ParamSpec::Double("tolerance", d.tolerance,
-                        "sad/gain_sad: largest error counted accurate (unit: tolerance_unit)", 0,
-                        1e9),
-      ParamSpec::Choice("tolerance_unit", ToString(d.tolerance_unit), NamesOf(kUnits),
-                        "sad/gain_sad: mean = per pixel and channel; sum = summed over the window"),
-      ParamSpec::Double("zncc_min", d.zncc_min, "zncc: smallest correlation counted accurate", -1,
-                        1),
-      ParamSpec::Double("flat_stddev", d.flat_stddev,
-                        "zncc: windows flatter than this (std, 0..255) in both views are accurate",
-                        0, 255),
-      ParamSpec::Double("census_max_fraction", d.census_max_fraction,
-                        "census: largest fraction of differing bits counted accurate", 0, 1),
-      ParamSpec::Double("census_deadband", d.census_deadband,
-                        "census: neighbours within this of the centre (0..255) count as equal", 0,
-                        255),
-      ParamSpec::Int("border", d.border, "pixels at the image edge that are not counted", 0, 10000),
-      ParamSpec::Choice("window_policy", ToString(d.window_policy), NamesOf(kPolicies),
-                        "undefined synthesized pixels in a window: left out (defined_only), make "
-                        "the centre inaccurate (require_full), or count as black (black_fill)"),
-      ParamSpec::Choice("pixels", ToString(d.pixel_set), {"all", "visible_third"},
-                        "counted pixels: all, or those visible in the third view by the map's "
-                        "own z-buffer"),
-      ParamSpec::Double("visibility_tolerance", d.visibility_tolerance,
-                        "visible_third: disparity margin of the z-buffer test (px)", 0, 1e6),
-      ParamSpec::Double("discontinuity_gap", d.discontinuity_gap,
-                        "neighbours with a larger disparity jump are not joined (px)", 1e-6, 1e6),
-      ParamSpec::Double("search_radius", d.search_radius,
-                        "inverse: accurate when some disparity within +- this (px) predicts the "
-                        "pixel",
-                        0, 16),
-      ParamSpec::Bool("informative", d.informative,
-                      "inverse: count only pixels whose texture would reveal an error of "
-                      "informative_error px"),
-      ParamSpec::Double("informative_error", d.informative_error,
-                        "informative: the disparity error (px) the texture must reveal", 0, 1e6),
-      ParamSpec::Double("informative_deadband", d.informative_deadband,
-                        "informative, census: the test's census dead band (0..255), so that "
-                        "noise alone does not make a flat window informative",
-                        0, 255),
-      ParamSpec::Double("informative_deadband_sigmas", d.informative_deadband_sigmas,
-                        "informative, census: when > 0, the dead band is this many times the "
-                        "reference's estimated noise sigma instead",
-                        0, 100)
-          .OmittedAtDefault(),
-  };
+  return Table().Specs(PredictionErrorOptions{});
 }
 
 PredictionErrorOptions PredictionErrorOptions::FromParams(const ParamSet& p) {
   PredictionErrorOptions o;
-  o.variant = ValueOf(kVariants, p.GetString("variant"));
-  o.comparison = ValueOf(kComparisons, p.GetString("comparison"));
-  o.color = ValueOf(kColors, p.GetString("color"));
-  o.window = static_cast<int>(p.GetInt("window"));
-  o.tolerance = p.GetDouble("tolerance");
-  o.tolerance_unit = ValueOf(kUnits, p.GetString("tolerance_unit"));
-  o.zncc_min = p.GetDouble("zncc_min");
-  o.flat_stddev = p.GetDouble("flat_stddev");
-  o.census_max_fraction = p.GetDouble("census_max_fraction");
-  o.census_deadband = p.GetDouble("census_deadband");
-  o.border = static_cast<int>(p.GetInt("border"));
-  o.window_policy = ValueOf(kPolicies, p.GetString("window_policy"));
-  o.pixel_set = ValueOf(kPixelSets, p.GetString("pixels"));
-  o.visibility_tolerance = p.GetDouble("visibility_tolerance");
-  o.discontinuity_gap = p.GetDouble("discontinuity_gap");
-  o.search_radius = p.GetDouble("search_radius");
-  o.informative = p.GetBool("informative");
-  o.informative_error = p.GetDouble("informative_error");
-  o.informative_deadband = p.GetDouble("informative_deadband");
-  o.informative_deadband_sigmas = p.GetDouble("informative_deadband_sigmas");
+  Table().Read(p, &o);
   if (auto why = o.Check(); !why.empty()) throw InputError("prediction error options: " + why);
   return o;
 }
 
 ParamSet PredictionErrorOptions::ToParams() const {
   ParamSet p(Specs());
-  auto num = [](double v) {
-    std::ostringstream s;
-    s.precision(17);
-    s << v;
-    return s.str();
-  };
-  p.Set("variant", ToString(variant));
-  p.Set("comparison", ToString(comparison));
-  p.Set("color", ToString(color));
-  p.Set("window", std::to_string(window));
-  p.Set("tolerance", num(tolerance));
-  p.Set("tolerance_unit", ToString(tolerance_unit));
-  p.Set("zncc_min", num(zncc_min));
-  p.Set("flat_stddev", num(flat_stddev));
-  p.Set("census_max_fraction", num(census_max_fraction));
-  p.Set("census_deadband", num(census_deadband));
-  p.Set("border", std::to_string(border));
-  p.Set("window_policy", ToString(window_policy));
-  if (pixel_set != PixelSet::kMask) p.Set("pixels", ToString(pixel_set));
-  p.Set("visibility_tolerance", num(visibility_tolerance));
-  p.Set("discontinuity_gap", num(discontinuity_gap));
-  p.Set("search_radius", num(search_radius));
-  p.Set("informative", informative ? "true" : "false");
-  p.Set("informative_error", num(informative_error));
-  p.Set("informative_deadband", num(informative_deadband));
-  p.Set("informative_deadband_sigmas", num(informative_deadband_sigmas));
+  for (const auto& e : Table().entries()) {
+    // A mask comes with its image, which a ParamSet cannot carry.
+    if (e.spec.name == "pixels" && pixel_set == PixelSet::kMask) continue;
+    p.Set(e.spec.name, ParamValueToString(e.get(*this)));
+  }
   return p;
 }
 

@@ -321,8 +321,17 @@ TEST(PredictionError, OptionsRoundTripThroughParams) {
   ParamSet p(PredictionErrorOptions::Specs());
   EXPECT_THROW(p.Set("tolerence", "3"), InputError);
   EXPECT_THROW(p.Set("comparison", "ssd"), InputError);
-  p.Set("window", "4");
-  EXPECT_THROW(PredictionErrorOptions::FromParams(p), InputError);
+  // The listed defaults are the struct's: one declaration per option.
+  EXPECT_EQ(PredictionErrorOptions{}.ToParams().ToString(),
+            ParamSet(PredictionErrorOptions::Specs()).ToString());
+  // Ranges are checked where a value is set, and again on the struct.
+  EXPECT_THROW(p.Set("window", "4"), InputError);
+  PredictionErrorOptions even;
+  even.window = 4;
+  EXPECT_NE(even.Check().find("window=4"), std::string::npos) << even.Check();
+  p.Set("comparison", "census");
+  p.Set("window", "1");
+  EXPECT_THROW(PredictionErrorOptions::FromParams(p), InputError);  // census needs 3
 }
 
 // A plane at disparity d seen k baselines away, with a flat grey band
