@@ -64,8 +64,10 @@ function(thirdeye_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} thirdeye_testing GTest::gtest GTest::gmock thirdeye_warnings)
+  # The configured data root is only a default: a THIRDEYE_DATA set when the
+  # tests run wins (core/testing.cc reads THIRDEYE_DATA_DEFAULT when it is unset).
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "THIRDEYE_DATA=${THIRDEYE_DATA_DEFAULT}")
+    PROPERTIES ENVIRONMENT "THIRDEYE_DATA_DEFAULT=${THIRDEYE_DATA_DEFAULT}")
   # Where CLI tests find the built command (an environment list would be split by ctest).
   target_compile_definitions(${name} PRIVATE THIRDEYE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 endfunction()

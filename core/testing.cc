@@ -11,6 +11,20 @@ namespace fs = std::filesystem;
 
 namespace thirdeye::testing {
 
+namespace {
+
+// ctest passes the configured data root as THIRDEYE_DATA_DEFAULT, so that a
+// THIRDEYE_DATA the user sets when running the tests wins. Set before any
+// test, so that the commands the tests start see the same root.
+[[maybe_unused]] const bool kDataRootDefaulted = [] {
+  const char* user = std::getenv("THIRDEYE_DATA");
+  const char* fallback = std::getenv("THIRDEYE_DATA_DEFAULT");
+  if ((!user || !*user) && fallback && *fallback) return setenv("THIRDEYE_DATA", fallback, 1) == 0;
+  return false;
+}();
+
+}  // namespace
+
 std::optional<std::string> DataRoot() {
   const char* root = std::getenv("THIRDEYE_DATA");
   if (!root || !*root || !fs::is_directory(root)) return std::nullopt;
