@@ -1,8 +1,8 @@
 // Cost of the prediction error per megapixel against the cheapest registered
-// matcher, on one thread, on two real triplets scored with their filled
-// ground-truth maps: Tsukuba (col3 reference, col4 right, col5 third; 16
-// disparity levels) and 2005 Books at third size (view1/view5, third view3;
-// about 80 levels). The metric's cost does not depend on the disparity range,
+// matcher, on one thread, on two real triplets scored with the hole-filled
+// maps of all 14 registered matchers: Tsukuba (col3 reference, col4 right,
+// col5 third; 16 disparity levels) and 2005 Books at third size (view1/view5,
+// third view3; about 80 levels). The metric's cost does not depend on the disparity range,
 // a matcher's does, so the ratio is given for both. Every benchmark reports
 // `ratio_vs_cheapest_matcher` = (metric CPU time) / (CPU time of the fastest
 // matcher on the same pair, measured once in this process) and `ms_per_mpx`.
@@ -29,7 +29,9 @@ namespace {
 
 struct Case {
   thirdeye::TripletFrame frame;
-  cv::Mat disparity;
+  // The 14 registered matchers' maps of the pair, hole-filled as the
+  // experiments score them: the study's workload, wrong pixels included.
+  std::vector<cv::Mat> maps;
   double cheapest_seconds = 0;  // CPU seconds of the fastest matcher on this pair
   bool ok = false;
 };
@@ -46,18 +48,23 @@ double MedianCpuSeconds(F&& fn, int runs) {
   return t[t.size() / 2];
 }
 
-// The CPU seconds of the fastest registered matcher (median of 3 runs each).
-double CheapestMatcherSeconds(const thirdeye::TripletFrame& f, const std::string& scene) {
+// Runs every registered matcher on the pair (median of 3 runs each for the
+// time), keeps its hole-filled map and returns the fastest one's CPU seconds.
+double RunMatchers(const thirdeye::TripletFrame& f, const std::string& scene,
+                   std::vector<cv::Mat>& maps) {
   thirdeye::ThreadLimit one(1);
   double best = 1e30;
   std::string name;
   for (const std::string& m : thirdeye::MatcherRegistry::Global().Names()) {
     auto matcher = thirdeye::MatcherRegistry::Global().Create(m, {});
+    cv::Mat disparity;
     const double t = MedianCpuSeconds(
         [&] {
-          matcher->Match({f.left, f.right, f.min_disparity, f.max_disparity});
+          disparity = matcher->Match({f.left, f.right, f.min_disparity, f.max_disparity}).disparity;
         },
         3);
+    thirdeye::FillHolesByBackground(disparity);
+    maps.push_back(disparity);
     if (t < best) best = t, name = m;
   }
   std::fprintf(stderr, "cheapest matcher on %s: %s, %.4f CPU-s\n", scene.c_str(), name.c_str(),
@@ -75,9 +82,7 @@ const Case& Scene(const std::string& scene) {
     out.frame = scene == "tsukuba"
                     ? thirdeye::OpenTsukuba(mb + "2001/tsukuba", {3, 4, 5})->LoadFrame(0)
                     : thirdeye::OpenBooks2005(mb + "2005-third/books")->LoadFrame(0);
-    out.disparity = out.frame.gt.disparity_left.clone();
-    thirdeye::FillHolesByBackground(out.disparity);
-    out.cheapest_seconds = CheapestMatcherSeconds(out.frame, scene);
+    out.cheapest_seconds = RunMatchers(out.frame, scene, out.maps);
     out.ok = true;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s not available (%s); set THIRDEYE_DATA\n", scene.c_str(), e.what());
@@ -85,8 +90,13 @@ const Case& Scene(const std::string& scene) {
   return cases.emplace(scene, std::move(out)).first->second;
 }
 
+// Per iteration the 14 maps of the pair are scored, each with its own
+// preparation (`shared` false: what one job of the runner pays, since each
+// runs in its own process) or with one preparation for all (`shared`: what
+// metric_study, validate and any in-process caller pay). The figures are per
+// map.
 void RunMetric(benchmark::State& state, const std::string& scene,
-               const thirdeye::PredictionErrorOptions& o) {
+               const thirdeye::PredictionErrorOptions& o, bool shared) {
   const Case& c = Scene(scene);
   if (!c.ok) {
     state.SkipWithError((scene + " not found below THIRDEYE_DATA").c_str());
@@ -97,11 +107,17 @@ void RunMetric(benchmark::State& state, const std::string& scene,
   int64_t n = 0;
   for (auto _ : state) {
     const std::clock_t t = std::clock();
-    auto r = thirdeye::ComputePredictionError(c.frame.left, c.frame.third, c.disparity,
-                                              c.frame.geometry, o);
-    benchmark::DoNotOptimize(r.accurate);
+    if (shared) {
+      const thirdeye::PredictionErrorFrame frame(c.frame.left, c.frame.third, c.frame.geometry, o);
+      for (const cv::Mat& d : c.maps) benchmark::DoNotOptimize(frame.Score(d).accurate);
+    } else {
+      for (const cv::Mat& d : c.maps)
+        benchmark::DoNotOptimize(
+            thirdeye::ComputePredictionError(c.frame.left, c.frame.third, d, c.frame.geometry, o)
+                .accurate);
+    }
     cpu += static_cast<double>(std::clock() - t) / CLOCKS_PER_SEC;
-    ++n;
+    n += static_cast<int64_t>(c.maps.size());
   }
   const double mpx = c.frame.left.total() / 1e6;
   state.counters["ms_per_mpx"] = 1e3 * (cpu / n) / mpx;
@@ -112,14 +128,14 @@ void RunMetric(benchmark::State& state, const std::string& scene,
 thirdeye::PredictionErrorOptions Variant(const std::string& name) {
   thirdeye::PredictionErrorOptions o;
   if (name == "paper_exact") return thirdeye::PredictionErrorOptions::PaperExact();
+  if (name == "per_pixel") o.window_warp = thirdeye::WindowWarp::kPerPixel;
+  if (name == "translated" || name == "translated_no_search")
+    o.window_warp = thirdeye::WindowWarp::kTranslated;
+  if (name == "translated_no_search") o.search_radius = 0;
   // The default's parts, to show where its time goes.
   if (name == "census_only" || name == "census_informative") o.search_radius = 0;
   if (name == "census_only" || name == "census_search") o.informative = false;
   return o;
-}
-
-void BM_PredictionError(benchmark::State& s, const std::string& scene, const std::string& variant) {
-  RunMetric(s, scene, Variant(variant));
 }
 
 }  // namespace
@@ -127,11 +143,17 @@ void BM_PredictionError(benchmark::State& s, const std::string& scene, const std
 int main(int argc, char** argv) {
   for (const char* scene : {"tsukuba", "books"})
     for (const char* variant :
-         {"default", "census_only", "census_informative", "census_search", "paper_exact"})
-      benchmark::RegisterBenchmark(
-          (std::string("BM_PredictionError/") + scene + "/" + variant).c_str(),
-          [scene, variant](benchmark::State& s) { BM_PredictionError(s, scene, variant); })
-          ->Unit(benchmark::kMillisecond);
+         {"default", "per_pixel", "translated", "translated_no_search", "census_only",
+          "census_informative", "census_search", "paper_exact"})
+      for (const bool shared : {false, true})
+        benchmark::RegisterBenchmark(
+            (std::string(shared ? "BM_PredictionErrorShared/" : "BM_PredictionError/") + scene +
+             "/" + variant)
+                .c_str(),
+            [scene, variant, shared](benchmark::State& s) {
+              RunMetric(s, scene, Variant(variant), shared);
+            })
+            ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -129,9 +129,21 @@ std::pair<double, double> CountedBad1(const PredictionErrorResult& r, const cv::
   return {n ? 100.0 * bad / n : 0.0, n ? double(agree) / n : 0.0};
 }
 
+// A 64-bit FNV-1a hash of a mask's bytes: two runs that agree pixel for pixel
+// print the same value.
+uint64_t MaskHash(const cv::Mat& m) {
+  uint64_t h = 1469598103934665603ull;
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) h = (h ^ m.at<uchar>(y, x)) * 1099511628211ull;
+  return h;
+}
+
+// With `maps_csv`, one line per scored map: its counts and mask hashes, to
+// check that an implementation change leaves every map's verdicts unchanged.
 std::map<std::string, CaseScore> Score(const std::vector<Frame>& frames,
                                        const PredictionErrorOptions& o, double gap,
-                                       std::vector<std::string>& case_order) {
+                                       std::vector<std::string>& case_order,
+                                       std::FILE* maps_csv = nullptr) {
   std::map<std::string, std::vector<double>> rho, oracle_rho, textured_rho;
   std::map<std::string, double> agree, n_sum, oracle_agree, pixel_agree, textured_agree,
       counted_sum;
@@ -148,6 +160,13 @@ std::map<std::string, CaseScore> Score(const std::vector<Frame>& frames,
                                             f.triplet.geometry, with_images);
       score.push_back(r.accurate_percent);
       bad1.push_back(m.bad1);
+      if (maps_csv)
+        std::fprintf(maps_csv, "%s,%s,%s,%lld,%lld,%lld,%.17g,%016llx,%016llx\n",
+                     f.case_name.c_str(), f.id.c_str(), m.matcher.c_str(),
+                     static_cast<long long>(r.counted), static_cast<long long>(r.accurate),
+                     static_cast<long long>(r.uninformative), r.mean_error,
+                     static_cast<unsigned long long>(MaskHash(r.accurate_mask)),
+                     static_cast<unsigned long long>(MaskHash(r.counted_mask)));
       const auto [counted_bad1, pixel] = CountedBad1(r, m.disparity, f.triplet, masks);
       oracle.push_back(-counted_bad1);
       textured.push_back(
@@ -250,6 +269,9 @@ int main(int argc, char** argv) {
   app.add_option("--gap", gap, "decisive pairs: bad1 difference in points");
   app.add_option("--case", only_cases, "score only these cases (default all)");
   app.add_option("--out", out_dir, "write metric_study.json and .md here");
+  std::string maps_csv_path;
+  app.add_option("--maps-csv", maps_csv_path,
+                 "write every map's counts and mask hashes (all candidates) to this CSV");
   CLI11_PARSE(app, argc, argv);
   if (candidates.empty()) candidates = DefaultGrid();
   try {
@@ -266,9 +288,18 @@ int main(int argc, char** argv) {
     std::vector<std::map<std::string, CaseScore>> scores;
     nlohmann::json js = nlohmann::json::array();
     std::ostringstream md;
+    std::FILE* maps_csv = nullptr;
+    if (!maps_csv_path.empty()) {
+      maps_csv = std::fopen(maps_csv_path.c_str(), "w");
+      if (!maps_csv) throw InputError("cannot write " + maps_csv_path);
+      std::fprintf(maps_csv,
+                   "candidate,case,frame,matcher,counted,accurate,uninformative,mean_error,"
+                   "accurate_hash,counted_hash\n");
+    }
     for (const auto& c : candidates) {
       const auto t0 = std::chrono::steady_clock::now();
-      scores.push_back(Score(frames, Parse(c), gap, cases));
+      if (maps_csv) std::fprintf(maps_csv, "# %s\n", c.c_str());
+      scores.push_back(Score(frames, Parse(c), gap, cases, maps_csv));
       const double sec =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("%-70s", c.c_str());
@@ -309,6 +340,7 @@ int main(int argc, char** argv) {
                       {"spearman", s.spearman},
                       {"decisive", s.decisive}});
     }
+    if (maps_csv) std::fclose(maps_csv);
     if (!out_dir.empty()) {
       fs::create_directories(out_dir);
       std::ofstream(fs::path(out_dir) / "metric_study.json")

@@ -13,6 +13,7 @@
 #include "core/image.h"
 #include "core/parallel.h"
 #include "core/param_table.h"
+#include "eval/census.h"
 #include "eval/noise.h"
 #include "io/image_io.h"
 
@@ -33,6 +34,8 @@ constexpr Named<Comparison> kComparisons[] = {{Comparison::kSad, "sad"},
                                               {Comparison::kZncc, "zncc"},
                                               {Comparison::kCensus, "census"},
                                               {Comparison::kGainSad, "gain_sad"}};
+constexpr Named<WindowWarp> kWindowWarps[] = {{WindowWarp::kPerPixel, "per_pixel"},
+                                              {WindowWarp::kTranslated, "translated"}};
 constexpr Named<ColorMode> kColors[] = {{ColorMode::kLuma, "luma"}, {ColorMode::kRgb, "rgb"}};
 constexpr Named<PixelSet> kPixelSets[] = {
     {PixelSet::kAll, "all"}, {PixelSet::kVisibleThird, "visible_third"}, {PixelSet::kMask, "mask"}};
@@ -48,6 +51,11 @@ std::string NameOf(const Named<Enum> (&table)[N], Enum v) {
     if (e.value == v) return e.name;
   THIRDEYE_CHECK_MSG(false, "enum value without a name");
   return "";
+}
+
+bool TranslatedWindows(const PredictionErrorOptions& o) {
+  return o.window_warp == WindowWarp::kTranslated && o.variant == WarpVariant::kInverse &&
+         o.comparison == Comparison::kCensus;
 }
 
 // Planar float channels on the 0..255 scale in the requested colour mode.
@@ -76,7 +84,8 @@ class ThirdProjector {
     fb_ = g.left.fx * g.baseline;
   }
 
-  ThirdPoint operator()(int x, int y, float d) const {
+  // Inlined: it runs once per pixel and search offset.
+  [[gnu::always_inline]] ThirdPoint operator()(int x, int y, float d) const {
     ThirdPoint p;
     if (!std::isfinite(d) || d < 0) return p;  // negative: behind the reference camera
     if (collinear_) {
@@ -111,7 +120,7 @@ bool InsideForBilinear(double x, double y, int w, int h) {
   return x >= -eps && y >= -eps && x <= w - 1 + eps && y <= h - 1 + eps;
 }
 
-inline float Bilinear(const cv::Mat& img, double x, double y) {
+[[gnu::always_inline]] inline float Bilinear(const cv::Mat& img, double x, double y) {
   const int w = img.cols, h = img.rows;
   x = std::clamp(x, 0.0, double(w - 1));
   y = std::clamp(y, 0.0, double(h - 1));
@@ -301,54 +310,6 @@ int Ternary(float q, float p, float deadband) {
   return deadband > 0 && q > p + deadband ? 1 : 0;
 }
 
-// One 64-bit word per pixel over the neighbours of a window of radius r (at
-// most 64 of them): bit j (row-major, centre skipped) is test(neighbour,
-// pixel). Neighbours outside the image give 0.
-template <typename Test>
-std::vector<uint64_t> NeighbourBits(const cv::Mat& img, int r, Test test) {
-  const int w = img.cols, h = img.rows;
-  std::vector<uint64_t> out(static_cast<size_t>(w) * h, 0);
-  ParallelFor(0, h, [&](int64_t yy) {
-    const int y = static_cast<int>(yy);
-    const float* c = img.ptr<float>(y);
-    uint64_t* o = out.data() + static_cast<size_t>(y) * w;
-    int j = 0;
-    for (int dy = -r; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; ++dx) {
-        if (dx == 0 && dy == 0) continue;
-        const int qy = y + dy;
-        const int shift = j++;
-        if (qy < 0 || qy >= h) continue;
-        const float* q = img.ptr<float>(qy) + dx;
-        const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
-        // Branch-free, so that the compiler vectorises it (this loop is most
-        // of the census comparison's time).
-        for (int x = x0; x < x1; ++x) o[x] |= static_cast<uint64_t>(test(q[x], c[x])) << shift;
-      }
-  });
-  return out;
-}
-
-// Census words of the target, one vector per channel, when the window fits
-// 64-bit words (empty otherwise): computed once per evaluation, since every
-// search offset compares against the same target.
-using CensusWords = std::vector<std::vector<uint64_t>>;
-CensusWords TargetCensusWords(const std::vector<cv::Mat>& target, const PredictionErrorOptions& o);
-
-// The census planes of one image: per channel the "darker" word (q < p - e)
-// and, with a dead band e > 0, the "brighter" word (q > p + e), so that a
-// neighbour within e of the centre is "equal" in both views and never
-// differs: flat regions then carry no bits that noise can flip.
-CensusWords CensusPlanes(const std::vector<cv::Mat>& image, int r, double deadband) {
-  CensusWords planes;
-  const float e = static_cast<float>(deadband);
-  for (const cv::Mat& m : image) {
-    planes.push_back(NeighbourBits(m, r, [e](float q, float p) { return q < p - e; }));
-    if (e > 0) planes.push_back(NeighbourBits(m, r, [e](float q, float p) { return q > p + e; }));
-  }
-  return planes;
-}
-
 CensusWords TargetCensusWords(const std::vector<cv::Mat>& target, const PredictionErrorOptions& o) {
   if (o.comparison != Comparison::kCensus || o.window * o.window - 1 > 64) return {};
   return CensusPlanes(target, o.window / 2, o.census_deadband);
@@ -477,9 +438,7 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
     // NaN (undefined) neighbours compare false; `valid` leaves them out.
     pred_bits = CensusPlanes(pred, r, o.census_deadband);
     target_bits = target_words.empty() ? TargetCensusWords(target, o) : target_words;
-    cv::Mat defined_f;
-    defined.convertTo(defined_f, CV_32F);
-    valid = NeighbourBits(defined_f, r, [](float q, float) { return q > 0; });
+    valid = DefinedNeighbourBits(defined, r);
   }
   ParallelFor(0, h, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
@@ -518,6 +477,134 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   return out;
 }
 
+// Bit j set where neighbour j of reference pixel (x, y) lies inside the
+// reference (w x h) and its translated sample (cx + dx, cy + dy) inside the
+// third view (w3 x h3) for bilinear sampling.
+uint64_t NeighboursInside(int x, int y, int w, int h, double cx, double cy, int w3, int h3, int r) {
+  uint64_t valid = 0;
+  int j = 0;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      const int shift = j++;
+      if (x + dx < 0 || x + dx >= w || y + dy < 0 || y + dy >= h) continue;
+      if (InsideForBilinear(cx + dx, cy + dy, w3, h3)) valid |= uint64_t{1} << shift;
+    }
+  return valid;
+}
+
+// The census comparison of translated windows, with the search: a pixel
+// marked in `centres` is accurate when, for some delta in `deltas` (tried in
+// order), the third view's window around the point its disparity + delta
+// predicts (rounded to 1/8 px) matches the reference's window; its value is
+// the best over the deltas tried. A neighbour takes part when it lies inside
+// both images. In collinear views (`phases`; the point stays on the pixel's
+// row) the third view's words are looked up; otherwise the window is sampled
+// bilinearly, which gives the same words.
+Comparisons SearchTranslatedWindows(const std::vector<cv::Mat>& thr, const CensusWords& ref_words,
+                                    const RowPhaseCensus* phases, const cv::Mat& disparity,
+                                    const TripletGeometry& g, const std::vector<double>& deltas,
+                                    const PredictionErrorOptions& o, const cv::Mat& centres) {
+  const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows,
+            r = o.window / 2, nc = static_cast<int>(thr.size());
+  const float e = static_cast<float>(o.census_deadband);
+  const size_t per_channel = ref_words.size() / nc;  // 1, or 2 with a dead band
+  const int neighbours = o.window * o.window - 1;
+  const uint64_t all = neighbours == 64 ? ~uint64_t{0} : (uint64_t{1} << neighbours) - 1;
+  const double max_differ = o.census_max_fraction;
+  Comparisons out;
+  out.value = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
+  out.accurate = cv::Mat::zeros(h, w, CV_8U);
+  out.incomplete = cv::Mat::zeros(h, w, CV_8U);
+  const ThirdProjector project(g);
+  const std::optional<double> k = g.CollinearFactor();
+  // The fraction of differing bits of pixel (x, y) for the third view's
+  // window centred on column col + phase/8 of row y (its words looked up).
+  auto lookup = [&](int x, int y, size_t i, int col, int phase) {
+    const bool interior = x >= r && x + r < w && y >= r && y + r < h && col >= r &&
+                          col + r + (phase > 0) <= w3 - 1 && y + r < h3;
+    const uint64_t valid =
+        interior ? all
+                 : NeighboursInside(x, y, w, h, col + phase / double(RowPhaseCensus::kPhases), y,
+                                    w3, h3, r);
+    int differ = 0;
+    for (int ch = 0; ch < nc; ++ch) {
+      const size_t plane = ch * per_channel;
+      uint64_t diff = phases->Word(plane, phase, col, y) ^ ref_words[plane][i];
+      if (per_channel == 2)
+        diff |= phases->Word(plane + 1, phase, col, y) ^ ref_words[plane + 1][i];
+      differ += std::popcount(diff & valid);
+    }
+    const int bits = nc * std::popcount(valid);
+    return bits ? double(differ) / bits : 0.0;
+  };
+  // The same for the window centred at (cx, cy), sampled bilinearly.
+  auto sample = [&](int x, int y, size_t i, double cx, double cy) {
+    const uint64_t valid = NeighboursInside(x, y, w, h, cx, cy, w3, h3, r);
+    int differ = 0;
+    for (int ch = 0; ch < nc; ++ch) {
+      const float centre = Bilinear(thr[ch], cx, cy);
+      uint64_t darker = 0, brighter = 0;
+      int j = 0;
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          const int shift = j++;
+          if (!((valid >> shift) & 1)) continue;
+          const float q = Bilinear(thr[ch], cx + dx, cy + dy);
+          darker |= uint64_t{q < centre - e} << shift;
+          brighter |= uint64_t{e > 0 && q > centre + e} << shift;
+        }
+      const size_t plane = ch * per_channel;
+      uint64_t diff = darker ^ ref_words[plane][i];
+      if (per_channel == 2) diff |= brighter ^ ref_words[plane + 1][i];
+      differ += std::popcount(diff & valid);
+    }
+    const int bits = nc * std::popcount(valid);
+    return bits ? double(differ) / bits : 0.0;
+  };
+  // Rounded half up in both paths, so that they agree on every tie.
+  auto to_eighth = [](double v) { return std::floor(v * 8 + 0.5) / 8; };
+  ParallelFor(0, h, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    const float* d = disparity.ptr<float>(y);
+    const uchar* c = centres.ptr<uchar>(y);
+    float* value = out.value.ptr<float>(y);
+    uchar* accurate = out.accurate.ptr<uchar>(y);
+    for (int x = 0; x < w; ++x) {
+      if (!c[x] || !std::isfinite(d[x])) continue;
+      const size_t i = static_cast<size_t>(y) * w + x;
+      double best = std::numeric_limits<double>::infinity();
+      for (const double delta : deltas) {
+        const float dd = static_cast<float>(d[x] + delta);
+        double frac;
+        if (phases) {
+          // ThirdProjector for collinear views, inlined: the point stays on
+          // row y, at x - k d, here in eighths of a pixel.
+          if (!(dd >= 0) || y >= h3) continue;
+          const double eighths = std::floor((x - *k * dd) * 8 + 0.5);
+          if (!(eighths >= 0 && eighths <= 8.0 * (w3 - 1))) continue;
+          const int m = static_cast<int>(eighths);
+          frac = lookup(x, y, i, m >> 3, m & 7);
+        } else {
+          const ThirdPoint p = project(x, y, dd);
+          if (!p.valid) continue;
+          const double cx = to_eighth(p.x), cy = to_eighth(p.y);
+          if (!InsideForBilinear(cx, cy, w3, h3)) continue;
+          frac = sample(x, y, i, cx, cy);
+        }
+        best = std::min(best, frac);
+        if (frac <= max_differ) {
+          accurate[x] = 255;
+          break;
+        }
+      }
+      if (std::isfinite(best)) value[x] = static_cast<float>(best);
+    }
+  });
+  return out;
+}
+
 // Where each reference pixel's third-view sample lies for its disparity plus
 // `delta`, and the third view sampled there.
 struct InverseWarp {
@@ -542,15 +629,17 @@ InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Ma
     const int y = static_cast<int>(yy);
     const float* d = disparity.ptr<float>(y);
     const uchar* wanted = only ? only->ptr<uchar>(y) : nullptr;
+    uchar* why = out.why_undefined.ptr<uchar>(y);
+    uchar* defined = out.defined.ptr<uchar>(y);
     for (int x = 0; x < w; ++x) {
       if (wanted && !wanted[x]) continue;
       if (!std::isfinite(d[x])) {
-        out.why_undefined.at<uchar>(y, x) = 1;
+        why[x] = 1;
         continue;
       }
       const ThirdPoint p = project(x, y, static_cast<float>(d[x] + delta));
       if (!p.valid || !InsideForBilinear(p.x, p.y, w3, h3)) {
-        out.why_undefined.at<uchar>(y, x) = 2;
+        why[x] = 2;
         continue;
       }
       if (zbuf) {
@@ -562,9 +651,9 @@ InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Ma
           continue;
         }
       }
-      out.defined.at<uchar>(y, x) = 255;
+      defined[x] = 255;
       for (size_t c = 0; c < thr.size(); ++c)
-        out.pred[c].at<float>(y, x) = Bilinear(thr[c], p.x, p.y);
+        out.pred[c].ptr<float>(y)[x] = Bilinear(thr[c], p.x, p.y);
     }
   });
   return out;
@@ -627,20 +716,14 @@ cv::Mat Merge(const std::vector<cv::Mat>& ch) {
   return m;
 }
 
-void CheckInputs(const cv::Mat& reference, const cv::Mat& third, const cv::Mat& disparity,
-                 const TripletGeometry& g, const PredictionErrorOptions& o) {
+void CheckFrame(const cv::Mat& reference, const cv::Mat& third, const TripletGeometry& g,
+                const PredictionErrorOptions& o) {
   if (auto why = o.Check(); !why.empty()) throw InputError("prediction error options: " + why);
   if (reference.empty()) throw InputError("the reference image is empty");
   if (third.empty()) throw InputError("the third image is empty");
   if (reference.channels() != third.channels())
     throw InputError("reference (" + DescribeImage(reference) + ") and third image (" +
                      DescribeImage(third) + ") mix grey and colour");
-  if (disparity.type() != CV_32FC1)
-    throw InputError("the disparity map must be CV_32FC1 (float, one channel)");
-  if (disparity.size() != reference.size())
-    throw InputError("the disparity map is " + std::to_string(disparity.cols) + "x" +
-                     std::to_string(disparity.rows) + " but the reference image is " +
-                     DescribeImage(reference));
   if (auto why = g.Check(); !why.empty()) throw InputError("triplet geometry: " + why);
   if (g.left.width != reference.cols || g.left.height != reference.rows)
     throw InputError("the reference image is " + DescribeImage(reference) +
@@ -655,11 +738,21 @@ void CheckInputs(const cv::Mat& reference, const cv::Mat& third, const cv::Mat& 
                      DescribeImage(reference));
 }
 
+void CheckMap(const cv::Mat& disparity, const cv::Mat& reference) {
+  if (disparity.type() != CV_32FC1)
+    throw InputError("the disparity map must be CV_32FC1 (float, one channel)");
+  if (disparity.size() != reference.size())
+    throw InputError("the disparity map is " + std::to_string(disparity.cols) + "x" +
+                     std::to_string(disparity.rows) + " but the reference image is " +
+                     DescribeImage(reference));
+}
+
 }  // namespace
 
 std::string ToString(WarpVariant v) { return NameOf(kVariants, v); }
 std::string ToString(Comparison c) { return NameOf(kComparisons, c); }
 std::string ToString(ColorMode c) { return NameOf(kColors, c); }
+std::string ToString(WindowWarp w) { return NameOf(kWindowWarps, w); }
 std::string ToString(PixelSet s) { return NameOf(kPixelSets, s); }
 std::string ToString(ToleranceUnit u) { return NameOf(kUnits, u); }
 std::string ToString(WindowPolicy p) { return NameOf(kPolicies, p); }
@@ -722,7 +815,10 @@ const ParamTable<PredictionErrorOptions>& Table() {
           .Add(&O::informative_deadband_sigmas, "informative_deadband_sigmas", {0, 100},
                "informative, census: when > 0, the dead band is this many times the "
                "reference's estimated noise sigma instead")
-          .OmittedAtDefault();
+          .OmittedAtDefault()
+          .Add(&O::window_warp, "window_warp", Pairs(kWindowWarps),
+               "inverse, census: warp every window pixel by its own disparity (per_pixel), or "
+               "compare the third view's window at the centre's prediction (translated)");
   return table;
 }
 
@@ -740,6 +836,9 @@ std::string PredictionErrorOptions::Check() const {
   else if (informative && !(informative_error > search_radius))
     why << "informative_error must be larger than search_radius (got " << informative_error
         << " with search_radius " << search_radius << ")";
+  else if (TranslatedWindows(*this) && window > 7)
+    why << "translated census windows are at most 7x7 (got " << window
+        << "); set window_warp=per_pixel for larger ones";
   else if (variant == WarpVariant::kForward && (search_radius > 0 || informative))
     why << "search_radius and informative apply to inverse warping only";
   else if (variant == WarpVariant::kForward && pixel_set != PixelSet::kAll)
@@ -781,6 +880,7 @@ PredictionErrorOptions PredictionErrorOptions::PaperExact(double tolerance) {
   o.pixel_set = PixelSet::kAll;
   o.search_radius = 0;
   o.informative = false;
+  o.window_warp = WindowWarp::kPerPixel;
   return o;
 }
 
@@ -800,15 +900,65 @@ cv::Mat ThirdViewCoordinates(const cv::Mat& disparity, const TripletGeometry& ge
   return out;
 }
 
-PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv::Mat& third,
-                                             const cv::Mat& disparity, const TripletGeometry& g,
-                                             const PredictionErrorOptions& o) {
-  CheckInputs(reference, third, disparity, g, o);
-  const std::vector<cv::Mat> ref = Channels(reference, o.color);
+struct PredictionErrorFrame::State {
+  cv::Mat reference, third;  // as given, for the checks and the forward variant
+  TripletGeometry geometry;
+  PredictionErrorOptions options;
+  std::vector<cv::Mat> ref, thr;  // channels on the 0..255 scale
+  CensusWords ref_words;          // census of the reference (inverse, census)
+  cv::Mat counted;                // inverse: border, mask and informative pixels
+  int64_t uninformative = 0;
+  RowPhaseCensus third_phases;  // translated windows in collinear views
+};
+
+PredictionErrorFrame::PredictionErrorFrame(const cv::Mat& reference, const cv::Mat& third,
+                                           const TripletGeometry& g,
+                                           const PredictionErrorOptions& o)
+    : s_(std::make_unique<State>()) {
+  CheckFrame(reference, third, g, o);
+  State& s = *s_;
+  s.reference = reference;
+  s.third = third;
+  s.geometry = g;
+  s.options = o;
+  s.options.mask = o.mask.empty() ? cv::Mat() : o.mask.clone();
+  s.ref = Channels(reference, o.color);
+  s.thr = Channels(third, o.color);
+  if (o.variant != WarpVariant::kInverse) return;
   // The reference is the target of inverse warping and of the informative test.
-  const CensusWords ref_words =
-      o.variant == WarpVariant::kInverse ? TargetCensusWords(ref, o) : CensusWords{};
-  const std::vector<cv::Mat> thr = Channels(third, o.color);
+  s.ref_words = TargetCensusWords(s.ref, o);
+  const int w = reference.cols, h = reference.rows;
+  s.counted = o.pixel_set == PixelSet::kMask ? (o.mask != 0) : cv::Mat(h, w, CV_8U, 255);
+  cv::bitwise_and(s.counted, BorderMask(w, h, o.border), s.counted);
+  if (o.informative) {
+    PredictionErrorOptions test = o;
+    test.census_deadband = o.informative_deadband;
+    if (o.informative_deadband_sigmas > 0) {
+      double sigma = 0;
+      for (const cv::Mat& c : s.ref)
+        sigma += EstimateNoiseSigma(c) / static_cast<double>(s.ref.size());
+      test.census_deadband = o.informative_deadband_sigmas * sigma;
+    }
+    const cv::Mat informative = InformativeMask(
+        s.ref, g, o.informative_error - o.search_radius, test,
+        test.census_deadband == o.census_deadband ? s.ref_words : TargetCensusWords(s.ref, test));
+    s.uninformative = cv::countNonZero(cv::Mat(s.counted & ~informative));
+    cv::bitwise_and(s.counted, informative, s.counted);
+  }
+  if (TranslatedWindows(o) && g.CollinearFactor())
+    s.third_phases = RowPhaseCensus(s.thr, o.window / 2, o.census_deadband);
+}
+
+PredictionErrorFrame::~PredictionErrorFrame() = default;
+PredictionErrorFrame::PredictionErrorFrame(PredictionErrorFrame&&) noexcept = default;
+
+PredictionErrorResult PredictionErrorFrame::Score(const cv::Mat& disparity) const {
+  const State& s = *s_;
+  CheckMap(disparity, s.reference);
+  const PredictionErrorOptions& o = s.options;
+  const TripletGeometry& g = s.geometry;
+  const std::vector<cv::Mat>& ref = s.ref;
+  const std::vector<cv::Mat>& thr = s.thr;
   const int nc = static_cast<int>(ref.size());
 
   PredictionErrorResult res;
@@ -817,27 +967,11 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
   cv::Mat defined, counted, why_undefined;  // why: 1 invalid disparity, 2 outside third
 
   if (o.variant == WarpVariant::kInverse) {
-    const int w = reference.cols, h = reference.rows;
     std::optional<Rendering> zbuf;
     if (o.pixel_set == PixelSet::kVisibleThird)
       zbuf = RenderIntoThird(disparity, g, o.discontinuity_gap, nullptr);
-    counted = o.pixel_set == PixelSet::kMask ? (o.mask != 0) : cv::Mat(h, w, CV_8U, 255);
-    cv::bitwise_and(counted, BorderMask(w, h, o.border), counted);
-    if (o.informative) {
-      PredictionErrorOptions test = o;
-      test.census_deadband = o.informative_deadband;
-      if (o.informative_deadband_sigmas > 0) {
-        double sigma = 0;
-        for (const cv::Mat& c : ref)
-          sigma += EstimateNoiseSigma(c) / static_cast<double>(ref.size());
-        test.census_deadband = o.informative_deadband_sigmas * sigma;
-      }
-      const cv::Mat informative = InformativeMask(
-          ref, g, o.informative_error - o.search_radius, test,
-          test.census_deadband == o.census_deadband ? ref_words : TargetCensusWords(ref, test));
-      res.uninformative = cv::countNonZero(cv::Mat(counted & ~informative));
-      cv::bitwise_and(counted, informative, counted);
-    }
+    counted = s.counted.clone();
+    res.uninformative = s.uninformative;
     InverseWarp warp = WarpThirdIntoReference(thr, disparity, g, 0.0, zbuf ? &*zbuf : nullptr,
                                               o.visibility_tolerance, counted);
     pred = std::move(warp.pred);
@@ -849,7 +983,7 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     const Rendering r = RenderIntoThird(disparity, g, o.discontinuity_gap, &ref);
     pred = r.colors;
     defined = r.zbuffer == r.zbuffer;  // not NaN
-    counted = BorderMask(third.cols, third.rows, o.border);
+    counted = BorderMask(s.third.cols, s.third.rows, o.border);
     target = &thr;
   }
 
@@ -865,15 +999,25 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     }
   }
 
-  const CensusWords target_words =
-      target == &ref && !ref_words.empty() ? ref_words : TargetCensusWords(*target, o);
-  Comparisons cmp = Compare(pred, *target, defined, o, target_words);
-  // The search: a counted pixel is accurate when some offset predicts it.
-  // Offsets are tried nearest first, each only at the counted pixels no
-  // nearer offset accepted (warping just their windows), so the search costs
-  // in proportion to the pixels still open. The comparison value is the best
-  // over the offsets tried at that pixel.
-  if (o.variant == WarpVariant::kInverse) {
+  CensusWords own_words;  // when the target is not the prepared reference
+  if (!(target == &ref && !s.ref_words.empty())) own_words = TargetCensusWords(*target, o);
+  const CensusWords& target_words = own_words.empty() ? s.ref_words : own_words;
+  Comparisons cmp;
+  // The search: a counted pixel is accurate when some disparity within
+  // +-search_radius of its own predicts it.
+  if (TranslatedWindows(o)) {
+    std::vector<double> deltas = {0.0};
+    for (const double delta : SearchOffsets(o.search_radius)) deltas.push_back(delta);
+    const RowPhaseCensus* phases = s.third_phases.empty() ? nullptr : &s.third_phases;
+    cmp = SearchTranslatedWindows(thr, target_words, phases, disparity, g, deltas, o, counted);
+  } else {
+    cmp = Compare(pred, *target, defined, o, target_words);
+  }
+  // Per-pixel windows: offsets are tried nearest first, each only at the
+  // counted pixels no nearer offset accepted (warping just their windows), so
+  // the search costs in proportion to the pixels still open. The comparison
+  // value is the best over the offsets tried at that pixel.
+  if (o.variant == WarpVariant::kInverse && !TranslatedWindows(o)) {
     cv::Mat open = counted & ~cmp.accurate;
     const int side = 2 * (o.window / 2) + 1;
     const cv::Mat window_shape = cv::getStructuringElement(cv::MORPH_RECT, {side, side});
@@ -896,33 +1040,39 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
   double sum_value = 0, sum_sq = 0;
   int64_t n_value = 0, n_defined = 0;
   const int w = defined.cols, h = defined.rows;
-  for (int y = 0; y < h; ++y)
+  const bool inverse = o.variant == WarpVariant::kInverse;
+  for (int y = 0; y < h; ++y) {
+    const uchar* is_counted = counted.ptr<uchar>(y);
+    const uchar* is_defined = defined.ptr<uchar>(y);
+    const uchar* why = inverse ? why_undefined.ptr<uchar>(y) : nullptr;
+    const uchar* is_accurate = cmp.accurate.ptr<uchar>(y);
+    const uchar* is_incomplete = cmp.incomplete.ptr<uchar>(y);
+    const float* value = cmp.value.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
-      if (!counted.at<uchar>(y, x)) continue;
+      if (!is_counted[x]) continue;
       ++res.counted;
-      if (!defined.at<uchar>(y, x)) {
-        if (o.variant == WarpVariant::kInverse) {
-          if (why_undefined.at<uchar>(y, x) == 1) ++res.invalid_disparity;
-          if (why_undefined.at<uchar>(y, x) == 2) ++res.outside_third;
+      if (is_accurate[x]) ++res.accurate;  // possibly at another search offset
+      if (!is_defined[x]) {
+        if (inverse) {
+          if (why[x] == 1) ++res.invalid_disparity;
+          if (why[x] == 2) ++res.outside_third;
         }
-        if (cmp.accurate.at<uchar>(y, x)) ++res.accurate;  // at another search offset
         continue;
       }
       ++n_defined;
       double sq = 0;
       for (int c = 0; c < nc; ++c) {
-        const double e = pred[c].at<float>(y, x) - (*target)[c].at<float>(y, x);
+        const double e = pred[c].ptr<float>(y)[x] - (*target)[c].ptr<float>(y)[x];
         sq += e * e;
       }
       sum_sq += sq / nc;
-      if (cmp.incomplete.at<uchar>(y, x)) ++res.incomplete_window;
-      const float v = cmp.value.at<float>(y, x);
-      if (!std::isnan(v)) {
-        sum_value += v;
+      if (is_incomplete[x]) ++res.incomplete_window;
+      if (!std::isnan(value[x])) {
+        sum_value += value[x];
         ++n_value;
       }
-      if (cmp.accurate.at<uchar>(y, x)) ++res.accurate;
     }
+  }
   if (o.variant == WarpVariant::kForward) {
     // Holes are excluded (Scharstein & Szeliski): N(t) is over covered pixels.
     const int64_t all = res.counted;
@@ -942,6 +1092,12 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
     cv::bitwise_and(cmp.accurate, counted, res.accurate_mask);
   }
   return res;
+}
+
+PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv::Mat& third,
+                                             const cv::Mat& disparity, const TripletGeometry& g,
+                                             const PredictionErrorOptions& o) {
+  return PredictionErrorFrame(reference, third, g, o).Score(disparity);
 }
 
 void WritePredictionImages(const PredictionErrorResult& r, const std::string& dir) {

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -40,6 +41,14 @@ enum class Comparison {
   kGainSad,  // SAD after a robust global gain/offset fit of the synthesized view
 };
 enum class ColorMode { kLuma, kRgb };
+// How the census comparison forms the synthesized window of a reference pixel
+// (inverse warping; the other comparisons always warp per pixel).
+enum class WindowWarp {
+  kPerPixel,    // every window pixel warped with its own disparity
+  kTranslated,  // the third view's window around the point that the centre's
+                // own disparity predicts (a fronto-parallel patch; the centre is
+                // rounded to 1/8 px)
+};
 enum class PixelSet {
   kAll,           // every pixel of the reference image (minus the border)
   kVisibleThird,  // only pixels visible in the third view by the map's own z-buffer
@@ -122,6 +131,13 @@ struct PredictionErrorOptions {
   // the weakest case a little but costs the rendered cases more, and the
   // estimate reads fine texture as noise (docs/evaluation.md, "Known limits").
   double informative_deadband_sigmas = 0;
+  // inverse, census: how each pixel's synthesized window is formed. A
+  // translated window depends on the pixel's own disparity alone, so in
+  // collinear views every search offset is a lookup in the third view's
+  // census words, prepared once per frame; per-pixel windows are warped and
+  // censused anew for every offset and map. The two rank the matchers of the
+  // six cases alike (docs/evaluation.md, "Translated windows").
+  WindowWarp window_warp = WindowWarp::kTranslated;
   // Keep the synthesized view, error image and accuracy mask in the result.
   bool keep_images = false;
 
@@ -143,6 +159,7 @@ struct PredictionErrorOptions {
 std::string ToString(WarpVariant v);
 std::string ToString(Comparison c);
 std::string ToString(ColorMode c);
+std::string ToString(WindowWarp w);
 std::string ToString(PixelSet s);
 std::string ToString(ToleranceUnit u);
 std::string ToString(WindowPolicy p);
@@ -187,6 +204,27 @@ PredictionErrorResult ComputePredictionError(const cv::Mat& reference, const cv:
                                              const cv::Mat& disparity,
                                              const TripletGeometry& geometry,
                                              const PredictionErrorOptions& options);
+
+// What the prediction error takes from a frame alone (its images, geometry and
+// options): the channels, the reference's census words, the counted pixels
+// (border, mask, informative) and, for translated windows in collinear views,
+// the third view's census words at every 1/8 px. Prepared once, it scores any
+// number of maps of the frame, as the study scores 14; ComputePredictionError
+// is a preparation and one Score. Throws InputError as ComputePredictionError.
+class PredictionErrorFrame {
+ public:
+  PredictionErrorFrame(const cv::Mat& reference, const cv::Mat& third,
+                       const TripletGeometry& geometry, const PredictionErrorOptions& options);
+  PredictionErrorFrame(PredictionErrorFrame&&) noexcept;
+  ~PredictionErrorFrame();
+
+  // `disparity`: CV_32FC1 for the reference (NaN = no estimate).
+  PredictionErrorResult Score(const cv::Mat& disparity) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
 
 // Where each reference pixel appears in the third view: CV_32FC2 (x, y), NaN
 // where the disparity is invalid or the point is behind the third camera.

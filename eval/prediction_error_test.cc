@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "core/image.h"
@@ -450,21 +451,28 @@ TEST(PredictionError, CensusFractionMatchesADirectCount) {
   cv::Mat disp = ConstantDisparity(ref, 0);
   disp(cv::Rect(10, 5, 4, 6)).setTo(kNaN);
   const auto g = TripletGeometry::Collinear(TestCamera(w, h), 1);
-  for (const float band : {0.0f, 6.0f}) {
+  for (const auto& [band, warp] :
+       {std::pair{0.0f, WindowWarp::kPerPixel}, std::pair{6.0f, WindowWarp::kPerPixel},
+        std::pair{0.0f, WindowWarp::kTranslated}, std::pair{6.0f, WindowWarp::kTranslated}}) {
     PredictionErrorOptions o = NoSearch();
     o.comparison = Comparison::kCensus;
     o.window = 2 * r + 1;
     o.census_deadband = band;
+    o.window_warp = warp;
     o.keep_images = true;
     const auto res = ComputePredictionError(ref, third, disp, g, o);
-    const auto defined = [&](int y, int x) { return std::isfinite(disp.at<float>(y, x)); };
+    // Per-pixel windows leave out the neighbours without a disparity;
+    // translated windows take every neighbour from the third view itself.
+    const auto defined = [&](int y, int x) {
+      return warp == WindowWarp::kTranslated || std::isfinite(disp.at<float>(y, x));
+    };
     const auto code = [&](const cv::Mat& m, int qy, int qx, int y, int x) {
       const float q = m.at<float>(qy, qx), c = m.at<float>(y, x);
       return q < c - band ? -1 : (band > 0 && q > c + band ? 1 : 0);
     };
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        if (!defined(y, x)) continue;
+        if (!std::isfinite(disp.at<float>(y, x))) continue;
         int bits = 0, differ = 0;
         for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
           for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
@@ -473,9 +481,73 @@ TEST(PredictionError, CensusFractionMatchesADirectCount) {
             differ += code(third, qy, qx, y, x) != code(ref, qy, qx, y, x);
           }
         ASSERT_FLOAT_EQ(res.error.at<float>(y, x), float(double(differ) / bits))
-            << "at " << x << "," << y << ", dead band " << band;
+            << "at " << x << "," << y << ", dead band " << band << ", " << ToString(warp);
       }
   }
+}
+
+// Translated windows are looked up in collinear views and sampled otherwise;
+// the two give the same verdicts. The sampled path is reached here through a
+// focal length 1e-8 off collinear, which moves points by under 1e-5 px.
+TEST(PredictionError, TranslatedWindowLookupsAgreeWithSampling) {
+  const int w = 90, h = 60;
+  const double d = 3;
+  cv::RNG rng(11);
+  cv::Mat disp(h, w, CV_32F);
+  rng.fill(disp, cv::RNG::UNIFORM, d - 3, d + 3);  // right and wrong, at any sub-pixel
+  for (const double k : {2.0, -0.5}) {
+    const cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+    const auto collinear = TripletGeometry::Collinear(TestCamera(w, h), k);
+    TripletGeometry nearly = collinear;
+    nearly.third.fx *= 1 + 1e-8;
+    ASSERT_TRUE(collinear.CollinearFactor().has_value());
+    ASSERT_FALSE(nearly.CollinearFactor().has_value());
+    for (const double band : {0.0, 4.0}) {
+      PredictionErrorOptions o;
+      o.window_warp = WindowWarp::kTranslated;
+      o.informative = false;
+      o.census_deadband = band;
+      o.keep_images = true;
+      const auto a = ComputePredictionError(ref, third, disp, collinear, o);
+      const auto b = ComputePredictionError(ref, third, disp, nearly, o);
+      ASSERT_EQ(a.counted, b.counted);
+      // Both verdicts occur, so the comparison is exercised.
+      EXPECT_GT(a.accurate, a.counted / 10) << "k " << k;
+      EXPECT_LT(a.accurate, a.counted * 9 / 10) << "k " << k;
+      EXPECT_EQ(cv::countNonZero(a.accurate_mask != b.accurate_mask), 0)
+          << "k " << k << ", dead band " << band;
+    }
+  }
+}
+
+// A prepared frame scores each of its maps as ComputePredictionError does.
+TEST(PredictionError, PreparedFrameScoresEveryMapTheSame) {
+  const int w = 120, h = 80;
+  const double k = 2, d = 3;
+  const cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
+  const auto g = TripletGeometry::Collinear(TestCamera(w, h), k);
+  std::vector<cv::Mat> maps = {ConstantDisparity(ref, d), ConstantDisparity(ref, d + 2)};
+  maps.push_back(maps[0].clone());
+  maps[2](cv::Rect(30, 10, 20, 30)).setTo(kNaN);
+  PredictionErrorOptions per_pixel;
+  per_pixel.window_warp = WindowWarp::kPerPixel;
+  PredictionErrorOptions translated;
+  translated.window_warp = WindowWarp::kTranslated;
+  for (const PredictionErrorOptions& o :
+       {per_pixel, translated, PredictionErrorOptions::PaperExact()}) {
+    const PredictionErrorFrame frame(ref, third, g, o);
+    for (const cv::Mat& m : maps) {
+      const auto once = ComputePredictionError(ref, third, m, g, o);
+      const auto shared = frame.Score(m);
+      EXPECT_EQ(shared.counted, once.counted);
+      EXPECT_EQ(shared.accurate, once.accurate);
+      EXPECT_EQ(shared.uninformative, once.uninformative);
+      EXPECT_EQ(shared.invalid_disparity, once.invalid_disparity);
+      EXPECT_DOUBLE_EQ(shared.mean_error, once.mean_error);
+    }
+  }
+  EXPECT_THROW(PredictionErrorFrame(ref, third, g, translated).Score(cv::Mat(h, w + 1, CV_32F)),
+               InputError);
 }
 
 TEST(PredictionError, SearchAcceptsNearbyDisparitiesOnly) {

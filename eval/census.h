@@ -1,0 +1,61 @@
+// Census words of images, the building block of the prediction error's
+// census comparison (internal to the eval module).
+//
+// A window of radius r has (2r+1)^2 - 1 neighbours; bit j of a pixel's word
+// (row-major over the window, centre skipped) is a test of neighbour j
+// against the centre. Windows up to 7x7 fit one 64-bit word. Neighbours
+// outside the image give 0 bits.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace thirdeye {
+
+// One word per pixel (row-major), one vector per plane.
+using CensusWords = std::vector<std::vector<uint64_t>>;
+
+// The census planes of an image's channels (CV_32FC1 each): per channel the
+// "darker" word (q < p - e) and, with a dead band e > 0, the "brighter" word
+// (q > p + e), so that a neighbour within e of the centre is "equal" in both
+// views and never differs. r <= 3.
+CensusWords CensusPlanes(const std::vector<cv::Mat>& channels, int r, double deadband);
+
+// Bit j set where neighbour j is inside the image and nonzero in `defined`
+// (CV_8UC1). r <= 3.
+std::vector<uint64_t> DefinedNeighbourBits(const cv::Mat& defined, int r);
+
+// The census planes of an image resampled along its rows at every 1/8 px: for
+// phase j the image is I(x + j/8, y) (linear between columns x and x + 1),
+// and its census words are stored per column x. A translated window whose
+// centre lies on a row at a multiple of 1/8 px is then a lookup. The values
+// are those of bilinear sampling at (x + j/8, y), bit for bit.
+class RowPhaseCensus {
+ public:
+  static constexpr int kPhases = 8;
+
+  RowPhaseCensus() = default;
+  RowPhaseCensus(const std::vector<cv::Mat>& channels, int r, double deadband);
+
+  bool empty() const { return planes_.empty(); }
+  // Plane `plane` (channel-major as CensusPlanes) at phase j, column x, row y.
+  uint64_t Word(size_t plane, int phase, int x, int y) const {
+    const size_t i = (static_cast<size_t>(y) * width_ + x) * kPhases + phase;
+    const Plane& p = planes_[plane];
+    return p.high.empty() ? p.low[i] : p.low[i] | uint64_t{p.high[i]} << 32;
+  }
+  size_t planes() const { return planes_.size(); }
+
+ private:
+  // The phases of one pixel side by side, since neighbouring lookups land on
+  // nearby columns at any phase; the upper 32 bits only for windows with more
+  // than 32 neighbours, which halves the memory the lookups stream through.
+  struct Plane {
+    std::vector<uint32_t> low, high;
+  };
+  int width_ = 0;
+  std::vector<Plane> planes_;
+};
+
+}  // namespace thirdeye
