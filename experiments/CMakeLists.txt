@@ -12,7 +12,8 @@ if(TARGET thirdeye_renderer)
   list(APPEND EXPERIMENT_DEPS thirdeye_renderer)
 endif()
 thirdeye_add_library(experiments
-  SOURCES config.cc plan.cc job.cc runner.cc report.cc report_parts.cc
+  SOURCES config.cc plan.cc job.cc runner.cc report.cc report_parts.cc report_gather.cc
+    report_statistics.cc report_tables.cc report_files.cc report_plots.cc report_html.cc
     report_validation.cc report_disagreement.cc cost_model.cc calibration.cc
   DEPS ${EXPERIMENT_DEPS})
 add_dependencies(thirdeye_experiments thirdeye_version_info)
@@ -28,7 +29,7 @@ configure_file(${CMAKE_SOURCE_DIR}/scripts/plot_report.py
 install(FILES ${CMAKE_SOURCE_DIR}/scripts/plot_report.py DESTINATION share/thirdeye)
 
 thirdeye_add_test(experiments_test
-  SOURCES config_test.cc plan_test.cc report_test.cc report_validation_test.cc
+  SOURCES config_test.cc plan_test.cc report_test.cc report_pieces_test.cc report_validation_test.cc
     cost_model_test.cc
   DEPS thirdeye_experiments)
 if(TARGET experiments_test)

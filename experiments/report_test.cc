@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "core/progress.h"
 #include "core/testing.h"
 #include "experiments/job.h"
+#include "experiments/report_gather.h"
 #include "experiments/report_parts.h"
 #include "experiments/runner.h"
 #include "experiments/test_configs.h"
@@ -98,6 +100,31 @@ TEST_F(ExperimentRun, TablesFollowFromTheRecords) {
   EXPECT_TRUE(fs::exists(fs::path(out) / "examples/plain/000000/sad/synthesized.png"));
   EXPECT_TRUE(fs::exists(fs::path(out) / "examples/noisy/000000/left.png"));
   EXPECT_TRUE(fs::exists(fs::path(out) / "examples/noisy/000000/sad/disagreement.png"));
+}
+
+TEST_F(ExperimentRun, GatheringReadsEachRecordIntoItsSeries) {
+  const std::string out = dir_ + "/run";
+  Run(out);
+  const Plan plan = ReadPlan(out);
+  fs::remove(RecordPath(out, plan.jobs.at(1)));
+  const report::RunRecords r = report::GatherRecords(plan, {out});
+  EXPECT_EQ(r.ok, 11);
+  EXPECT_EQ(r.missing, 1);
+  ASSERT_EQ(r.outcomes.size(), plan.jobs.size());
+  EXPECT_EQ(r.outcomes[1].status, "missing");
+  EXPECT_EQ(r.data.cases, (std::vector<std::string>{"plain", "noisy"}));
+  EXPECT_EQ(r.data.gt_cases, r.data.cases);
+  for (size_t j = 0; j < plan.jobs.size(); ++j) {
+    const PlannedJob& job = plan.jobs[j];
+    const double n = r.data.At(job.case_name, job.matcher_label).n[r.outcomes[j].frame_index];
+    if (j == 1) {
+      EXPECT_TRUE(std::isnan(n));
+      continue;
+    }
+    EXPECT_EQ(r.outcomes[j].from_dir, out);
+    EXPECT_EQ(n, ReadCurrentRecord(out, job).at("prediction_error").at("accurate_percent"))
+        << job.id;
+  }
 }
 
 TEST_F(ExperimentRun, ValidationOpensWithAVerdictAndExplainsDisagreements) {
