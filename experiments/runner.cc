@@ -13,6 +13,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <thread>
 
@@ -236,6 +237,96 @@ void PrintEstimate(const ExperimentConfig& config, const Plan& plan, const Shard
       Duration(task).c_str());
 }
 
+// The plan, the shard's share of it and what is left to run, and the cost
+// model's estimate, without running anything.
+void PrintDryRun(const ExperimentConfig& config, const Plan& plan, const RunOptions& options,
+                 const RunSummary& summary, const std::vector<const PlannedJob*>& todo) {
+  std::printf("experiment %s: %zu cases, %zu frames, %zu matchers, %zu jobs\n", config.name.c_str(),
+              config.cases.size(), plan.frames.size(), config.matchers.size(), plan.jobs.size());
+  for (size_t c = 0; c < config.cases.size(); ++c) {
+    int n = 0;
+    for (const auto& f : plan.frames) n += f.case_index == c;
+    std::printf("  case %-16s %-11s %3d frames\n", config.cases[c].name.c_str(),
+                ToString(config.cases[c].kind).c_str(), n);
+  }
+  std::printf("  matchers:");
+  for (const auto& m : config.matchers) std::printf(" %s", m.label.c_str());
+  std::printf("\nshard %s: %d jobs, %d done, %zu to run, into %s\n",
+              options.shard.ToString().c_str(), summary.owned_jobs, summary.already_done,
+              todo.size(), options.out_dir.c_str());
+  PrintEstimate(config, plan, options.shard, Slots(options, config.runner));
+  for (const auto* job : todo) std::printf("  %s\n", job->id.c_str());
+}
+
+// Creates the output directory and writes plan.json, warning when it replaces
+// a different plan (whose records stay but are no longer reported).
+void WritePlanFile(const std::string& out, const Plan& plan) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError("cannot create the output directory: " + ec.message(), {out, 0, "", ""});
+  const fs::path plan_path = fs::path(out) / "plan.json";
+  if (fs::exists(plan_path)) {
+    std::string previous;
+    try {
+      previous = ReadPlan(out).fingerprint;
+    } catch (const InputError& e) {
+      spdlog::warn("{}; it is replaced", e.what());
+    }
+    if (!previous.empty() && previous != plan.fingerprint)
+      spdlog::warn(
+          "{} holds a different plan (the config or thirdeye changed): jobs whose settings "
+          "changed run again, records of the old plan are kept but not reported",
+          plan_path.string());
+  }
+  WriteFileAtomically(plan_path.string(), plan.ToJson().dump(1) + "\n");
+}
+
+// Runs the queued jobs as worker processes, `slots` at a time, each under the
+// runner's time and memory limits; a job that leaves no record (crashed,
+// killed, out of memory) or ran out of time gets a failed record saying why.
+// `finished` receives each job's record.
+void RunInWorkers(const std::string& worker, const std::string& out, const LocatorRoots& roots,
+                  const RunnerSpec& limits, int slots, std::deque<const PlannedJob*>& queue,
+                  const std::function<void(const nlohmann::json&)>& finished) {
+  std::vector<Running> running;
+  while (!queue.empty() || !running.empty()) {
+    while (!queue.empty() && static_cast<int>(running.size()) < slots) {
+      const PlannedJob* job = queue.front();
+      queue.pop_front();
+      const auto argv = WorkerCommand(worker, limits.threads_per_job, out, job->id, roots);
+      running.push_back(
+          {SpawnWorker(argv, LogPath(out, *job), limits.memory_limit_mb), job, Clock::now()});
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      auto it = std::find_if(running.begin(), running.end(),
+                             [&](const Running& r) { return r.pid == pid; });
+      if (it == running.end()) continue;
+      const Running r = *it;
+      running.erase(it);
+      nlohmann::json record = ReadCurrentRecord(out, *r.job);
+      if (record.is_null() || r.timed_out) {
+        std::string reason = ExitReason(status, r, limits);
+        const std::string tail = LogTail(LogPath(out, *r.job));
+        if (!tail.empty() && !r.timed_out) reason += "; log: " + tail;
+        record = FailedRecord(*r.job, reason);
+        WriteRecord(out, *r.job, record);
+      }
+      finished(record);
+      continue;
+    }
+    const auto now = Clock::now();
+    for (auto& r : running)
+      if (!r.timed_out &&
+          std::chrono::duration<double>(now - r.start).count() > limits.time_limit_s) {
+        r.timed_out = true;
+        kill(r.pid, SIGKILL);
+      }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> WorkerCommand(const std::string& worker, int threads,
@@ -275,43 +366,11 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
   }
 
   if (options.dry_run) {
-    std::printf("experiment %s: %zu cases, %zu frames, %zu matchers, %zu jobs\n",
-                config.name.c_str(), config.cases.size(), plan.frames.size(),
-                config.matchers.size(), plan.jobs.size());
-    for (size_t c = 0; c < config.cases.size(); ++c) {
-      int n = 0;
-      for (const auto& f : plan.frames) n += f.case_index == c;
-      std::printf("  case %-16s %-11s %3d frames\n", config.cases[c].name.c_str(),
-                  ToString(config.cases[c].kind).c_str(), n);
-    }
-    std::printf("  matchers:");
-    for (const auto& m : config.matchers) std::printf(" %s", m.label.c_str());
-    std::printf("\nshard %s: %d jobs, %d done, %zu to run, into %s\n",
-                options.shard.ToString().c_str(), summary.owned_jobs, summary.already_done,
-                todo.size(), out.c_str());
-    PrintEstimate(config, plan, options.shard, Slots(options, config.runner));
-    for (const auto* job : todo) std::printf("  %s\n", job->id.c_str());
+    PrintDryRun(config, plan, options, summary, todo);
     return summary;
   }
 
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError("cannot create the output directory: " + ec.message(), {out, 0, "", ""});
-  const fs::path plan_path = fs::path(out) / "plan.json";
-  if (fs::exists(plan_path)) {
-    std::string previous;
-    try {
-      previous = ReadPlan(out).fingerprint;
-    } catch (const InputError& e) {
-      spdlog::warn("{}; it is replaced", e.what());
-    }
-    if (!previous.empty() && previous != plan.fingerprint)
-      spdlog::warn(
-          "{} holds a different plan (the config or thirdeye changed): jobs whose settings "
-          "changed run again, records of the old plan are kept but not reported",
-          plan_path.string());
-  }
-  WriteFileAtomically(plan_path.string(), plan.ToJson().dump(1) + "\n");
+  WritePlanFile(out, plan);
   spdlog::info("experiment {}: shard {}, {} of {} jobs to run ({} already done)", config.name,
                options.shard.ToString(), todo.size(), summary.owned_jobs, summary.already_done);
 
@@ -350,44 +409,7 @@ RunSummary RunExperiment(const ExperimentConfig& config, const RunOptions& optio
   if (options.worker.empty()) {
     for (const auto* job : queue) finished(RunJob(out, plan, *job, roots));
   } else {
-    std::vector<Running> running;
-    while (!queue.empty() || !running.empty()) {
-      while (!queue.empty() && static_cast<int>(running.size()) < slots) {
-        const PlannedJob* job = queue.front();
-        queue.pop_front();
-        const auto argv =
-            WorkerCommand(options.worker, limits.threads_per_job, out, job->id, roots);
-        running.push_back(
-            {SpawnWorker(argv, LogPath(out, *job), limits.memory_limit_mb), job, Clock::now()});
-      }
-      int status = 0;
-      const pid_t pid = waitpid(-1, &status, WNOHANG);
-      if (pid > 0) {
-        auto it = std::find_if(running.begin(), running.end(),
-                               [&](const Running& r) { return r.pid == pid; });
-        if (it == running.end()) continue;
-        const Running r = *it;
-        running.erase(it);
-        nlohmann::json record = ReadCurrentRecord(out, *r.job);
-        if (record.is_null() || r.timed_out) {
-          std::string reason = ExitReason(status, r, limits);
-          const std::string tail = LogTail(LogPath(out, *r.job));
-          if (!tail.empty() && !r.timed_out) reason += "; log: " + tail;
-          record = FailedRecord(*r.job, reason);
-          WriteRecord(out, *r.job, record);
-        }
-        finished(record);
-        continue;
-      }
-      const auto now = Clock::now();
-      for (auto& r : running)
-        if (!r.timed_out &&
-            std::chrono::duration<double>(now - r.start).count() > limits.time_limit_s) {
-          r.timed_out = true;
-          kill(r.pid, SIGKILL);
-        }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    RunInWorkers(options.worker, out, roots, limits, slots, queue, finished);
   }
   progress.Finish();
 
