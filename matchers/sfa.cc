@@ -18,6 +18,7 @@
 #include "matchers/blocks/birchfield_tomasi.h"
 #include "matchers/blocks/winner_take_all.h"
 #include "matchers/registry.h"
+#include "matchers/sfa_stages.h"
 
 namespace thirdeye {
 
@@ -217,92 +218,6 @@ cv::Mat SplitLargeSegments(cv::Mat labels, int count, int max_size, int* out_cou
     }
   return CompactLabels(sets, w, h, out_count);
 }
-
-// Pixels of each segment in raster order (compressed rows).
-struct SegmentPixels {
-  std::vector<int> offset;  // segment s holds pixel[offset[s] .. offset[s+1])
-  std::vector<int> pixel;   // y * w + x
-  int Size(int s) const { return offset[s + 1] - offset[s]; }
-};
-
-SegmentPixels CollectPixels(const cv::Mat& labels, int count) {
-  SegmentPixels sp;
-  const int n = labels.cols * labels.rows;
-  const int* lab = labels.ptr<int>();
-  sp.offset.assign(count + 1, 0);
-  for (int i = 0; i < n; ++i) ++sp.offset[lab[i] + 1];
-  for (int s = 0; s < count; ++s) sp.offset[s + 1] += sp.offset[s];
-  sp.pixel.resize(n);
-  std::vector<int> fill(sp.offset.begin(), sp.offset.end() - 1);
-  for (int i = 0; i < n; ++i) sp.pixel[fill[lab[i]]++] = i;
-  return sp;
-}
-
-// Segment adjacency with the number of 4-neighbour pixel pairs on each border.
-struct SegmentGraph {
-  std::vector<int> offset;  // neighbours of s: nbr[offset[s] .. offset[s+1])
-  std::vector<int> nbr;
-  std::vector<float> border;  // shared border length of each entry
-  std::vector<int> reverse;   // index of the opposite directed edge
-};
-
-SegmentGraph BuildGraph(const cv::Mat& labels, int count) {
-  const int w = labels.cols, h = labels.rows;
-  const int* lab = labels.ptr<int>();
-  std::vector<uint64_t> pairs;
-  auto add = [&](int a, int b) {
-    if (a == b) return;
-    pairs.push_back((static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b));
-    pairs.push_back((static_cast<uint64_t>(b) << 32) | static_cast<uint32_t>(a));
-  };
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      if (x + 1 < w) add(lab[y * w + x], lab[y * w + x + 1]);
-      if (y + 1 < h) add(lab[y * w + x], lab[(y + 1) * w + x]);
-    }
-  std::sort(pairs.begin(), pairs.end());
-  SegmentGraph g;
-  g.offset.assign(count + 1, 0);
-  for (size_t i = 0; i < pairs.size();) {
-    size_t j = i;
-    while (j < pairs.size() && pairs[j] == pairs[i]) ++j;
-    const int a = static_cast<int>(pairs[i] >> 32), b = static_cast<int>(pairs[i] & 0xffffffffu);
-    g.nbr.push_back(b);
-    g.border.push_back(static_cast<float>(j - i));
-    ++g.offset[a + 1];
-    i = j;
-  }
-  for (int s = 0; s < count; ++s) g.offset[s + 1] += g.offset[s];
-  g.reverse.resize(g.nbr.size());
-  for (int a = 0; a < count; ++a)
-    for (int e = g.offset[a]; e < g.offset[a + 1]; ++e) {
-      const int b = g.nbr[e];
-      const auto begin = g.nbr.begin() + g.offset[b], end = g.nbr.begin() + g.offset[b + 1];
-      g.reverse[e] = static_cast<int>(std::lower_bound(begin, end, a) - g.nbr.begin());
-    }
-  return g;
-}
-
-// Matching costs of the left image, [y][x][d - dmin], after the weight is chosen.
-struct CostVolume {
-  int w = 0, h = 0, nd = 0, dmin = 0;
-  float truncation = 0;
-  std::vector<float> cost;
-  const float* At(int x, int y) const {
-    return cost.data() + (static_cast<size_t>(y) * w + x) * nd;
-  }
-  // Cost at a real disparity (linear between integer disparities); the
-  // truncation value outside the search range.
-  float AtReal(int x, int y, double d) const {
-    const double k = d - dmin;
-    if (!(k >= 0 && k <= nd - 1)) return truncation;
-    const int k0 = std::min(static_cast<int>(k), nd - 1);
-    const int k1 = std::min(k0 + 1, nd - 1);
-    const float t = static_cast<float>(k - k0);
-    const float* c = At(x, y);
-    return c[k0] + t * (c[k1] - c[k0]);
-  }
-};
 
 // The two dissimilarities of the paper, each a window mean of a per-pixel term
 // averaged over channels: absolute colour difference (or, sampling_insensitive,
@@ -601,100 +516,122 @@ cv::Mat MeanShiftSegments(const cv::Mat& image, double spatial_radius, double co
   return MergeSmallRegions(filtered, labels, n, min_segment_size, count);
 }
 
-SfaMatcher::SfaMatcher(const SfaOptions& options) : options_(options) {
-  if (auto why = options_.Check(); !why.empty()) throw InputError("sfa: " + why);
+namespace sfa {
+
+Segmentation SegmentationOf(const cv::Mat& labels, int count) {
+  Segmentation seg;
+  seg.labels = labels;
+  seg.count = count;
+  const int n = labels.cols * labels.rows;
+  const int* lab = labels.ptr<int>();
+  seg.offset.assign(count + 1, 0);
+  for (int i = 0; i < n; ++i) ++seg.offset[lab[i] + 1];
+  for (int s = 0; s < count; ++s) seg.offset[s + 1] += seg.offset[s];
+  seg.pixel.resize(n);
+  std::vector<int> fill(seg.offset.begin(), seg.offset.end() - 1);
+  for (int i = 0; i < n; ++i) seg.pixel[fill[lab[i]]++] = i;
+  return seg;
 }
 
-MatchResult SfaMatcher::Match(const MatchInput& in) const { return Match(in, nullptr); }
-
-MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
-  const SfaOptions& o = options_;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  const int w = in.left.cols, h = in.left.rows;
-  const int dmin = in.min_disparity, nd = in.max_disparity - in.min_disparity + 1;
-
-  // Segmentation of the left image.
+Segmentation SegmentLeft(const cv::Mat& left, const SfaOptions& o) {
   cv::Mat left8;
-  if (in.left.depth() == CV_8U)
-    left8 = in.left;
+  if (left.depth() == CV_8U)
+    left8 = left;
   else
-    in.left.convertTo(left8, CV_8U, 1.0 / 257);
-  int count = 0;
-  cv::Mat labels =
-      MeanShiftSegments(left8, o.spatial_radius, o.colour_radius, o.min_segment_size, &count);
+    left.convertTo(left8, CV_8U, 1.0 / 257);
+  Segmentation seg;
+  seg.labels =
+      MeanShiftSegments(left8, o.spatial_radius, o.colour_radius, o.min_segment_size, &seg.count);
   if (o.max_segment_size > 0)
-    labels = SplitLargeSegments(labels, count, o.max_segment_size, &count);
-  const SegmentPixels seg = CollectPixels(labels, count);
-  spdlog::debug("sfa: {} segments ({:.2f} s)", count, elapsed());
+    seg.labels = SplitLargeSegments(seg.labels, seg.count, o.max_segment_size, &seg.count);
+  return SegmentationOf(seg.labels, seg.count);
+}
 
-  // Self-adapting dissimilarity and the reliable (cross-checked) pixels.
-  CostVolume vol;
+AdaptedCosts SelfAdaptingCosts(const cv::Mat& left, const cv::Mat& right, int dmin, int nd,
+                               const SfaOptions& o) {
+  const int w = left.cols, h = left.rows;
+  AdaptedCosts out;
+  CostVolume& vol = out.volume;
   vol.w = w;
   vol.h = h;
   vol.nd = nd;
   vol.dmin = dmin;
   vol.truncation = static_cast<float>(o.cost_truncation);
-  std::vector<int> reliable;
-  float wgt = 0;
-  {
-    const cv::Mat lf = ToFloat255(in.left), rf = ToFloat255(in.right);
-    std::vector<float> sad, grad;
-    ComputeDissimilarities(lf, rf, dmin, nd, o.reliable_window, o.sampling_insensitive, &sad,
-                           &grad);
-    wgt = ChooseWeight(w, h, nd, dmin, o.weight_steps, sad, grad, &reliable);
-    if (o.reliable_window != o.window)
-      ComputeDissimilarities(lf, rf, dmin, nd, o.window, o.sampling_insensitive, &sad, &grad);
-    ParallelForRange(
-        0, static_cast<int64_t>(sad.size()),
-        [&](int64_t lo, int64_t hi) {
-          for (int64_t i = lo; i < hi; ++i) sad[i] = (1 - wgt) * sad[i] + wgt * grad[i];
-        },
-        1 << 16);
-    // Adaptive cap: a multiple of the median cost of the cross-checked
-    // matches, so that it sits as far above a good match whatever the
-    // texture and noise of the scene.
-    if (o.truncation_factor > 0) {
-      std::vector<float> matched;
-      for (size_t p = 0; p < reliable.size(); ++p)
-        if (reliable[p] >= 0) matched.push_back(sad[p * nd + reliable[p]]);
-      if (!matched.empty()) {
-        std::nth_element(matched.begin(), matched.begin() + matched.size() / 2, matched.end());
-        const float median = matched[matched.size() / 2];
-        if (median > 0) vol.truncation = static_cast<float>(o.truncation_factor * median);
-      }
+  std::vector<int>& reliable = out.reliable;
+  const cv::Mat lf = ToFloat255(left), rf = ToFloat255(right);
+  std::vector<float> sad, grad;
+  ComputeDissimilarities(lf, rf, dmin, nd, o.reliable_window, o.sampling_insensitive, &sad, &grad);
+  const float wgt = ChooseWeight(w, h, nd, dmin, o.weight_steps, sad, grad, &reliable);
+  out.weight = wgt;
+  if (o.reliable_window != o.window)
+    ComputeDissimilarities(lf, rf, dmin, nd, o.window, o.sampling_insensitive, &sad, &grad);
+  ParallelForRange(
+      0, static_cast<int64_t>(sad.size()),
+      [&](int64_t lo, int64_t hi) {
+        for (int64_t i = lo; i < hi; ++i) sad[i] = (1 - wgt) * sad[i] + wgt * grad[i];
+      },
+      1 << 16);
+  // Adaptive cap: a multiple of the median cost of the cross-checked
+  // matches, so that it sits as far above a good match whatever the
+  // texture and noise of the scene.
+  if (o.truncation_factor > 0) {
+    std::vector<float> matched;
+    for (size_t p = 0; p < reliable.size(); ++p)
+      if (reliable[p] >= 0) matched.push_back(sad[p * nd + reliable[p]]);
+    if (!matched.empty()) {
+      std::nth_element(matched.begin(), matched.begin() + matched.size() / 2, matched.end());
+      const float median = matched[matched.size() / 2];
+      if (median > 0) vol.truncation = static_cast<float>(o.truncation_factor * median);
     }
-    // Relative costs: each pixel's cost above its own best match, so that the
-    // cap means the same on noisy, finely textured and flat surfaces.
-    if (o.relative_cost)
-      ParallelFor(0, static_cast<int64_t>(w) * h, [&](int64_t p) {
-        float* c = sad.data() + p * nd;
-        const float lowest = *std::min_element(c, c + nd);
-        for (int k = 0; k < nd; ++k) c[k] -= lowest;
-      });
-    ParallelForRange(
-        0, static_cast<int64_t>(sad.size()),
-        [&](int64_t lo, int64_t hi) {
-          for (int64_t i = lo; i < hi; ++i) sad[i] = std::min(sad[i], vol.truncation);
-        },
-        1 << 16);
-    vol.cost = std::move(sad);
-    spdlog::debug("sfa: weight {:.2f}, {} reliable pixels, cost cap {:.2f} ({:.2f} s)", wgt,
-                  std::count_if(reliable.begin(), reliable.end(), [](int k) { return k >= 0; }),
-                  vol.truncation, elapsed());
   }
+  // Relative costs: each pixel's cost above its own best match, so that the
+  // cap means the same on noisy, finely textured and flat surfaces.
+  if (o.relative_cost)
+    ParallelFor(0, static_cast<int64_t>(w) * h, [&](int64_t p) {
+      float* c = sad.data() + p * nd;
+      const float lowest = *std::min_element(c, c + nd);
+      for (int k = 0; k < nd; ++k) c[k] -= lowest;
+    });
+  ParallelForRange(
+      0, static_cast<int64_t>(sad.size()),
+      [&](int64_t lo, int64_t hi) {
+        for (int64_t i = lo; i < hi; ++i) sad[i] = std::min(sad[i], vol.truncation);
+      },
+      1 << 16);
+  vol.cost = std::move(sad);
+  return out;
+}
 
-  // Reliable samples per segment, and the initial plane of each segment that has enough.
-  std::vector<std::vector<cv::Point3f>> samples(count);
-  for (int s = 0; s < count; ++s)
+std::vector<std::vector<cv::Point3f>> ReliableSamples(const Segmentation& seg,
+                                                      const std::vector<int>& reliable, int dmin) {
+  const int w = seg.Width();
+  std::vector<std::vector<cv::Point3f>> samples(seg.count);
+  for (int s = 0; s < seg.count; ++s)
     for (int i = seg.offset[s]; i < seg.offset[s + 1]; ++i) {
       const int p = seg.pixel[i];
       if (reliable[p] >= 0)
         samples[s].push_back(cv::Point3f(static_cast<float>(p % w), static_cast<float>(p / w),
                                          static_cast<float>(dmin + reliable[p])));
     }
+  return samples;
+}
+
+double SegmentCost::operator()(int s, const DisparityPlane& p, double bound) const {
+  const int w = seg_.Width();
+  double c = 0;
+  for (int i = seg_.offset[s]; i < seg_.offset[s + 1]; ++i) {
+    const int px = seg_.pixel[i] % w, py = seg_.pixel[i] / w;
+    const float pixel_cost = volume_.AtReal(px, py, p.At(px, py));
+    c += reliable_[seg_.pixel[i]] >= 0 ? pixel_cost : unreliable_weight_ * pixel_cost;
+    if (c > bound) return c;
+  }
+  return c;
+}
+
+std::vector<DisparityPlane> InitialPlanes(const Segmentation& seg,
+                                          const std::vector<std::vector<cv::Point3f>>& samples,
+                                          const SfaOptions& o, int dmin, int nd) {
+  const int count = seg.count;
   auto enough = [&](int s) {
     const int n = static_cast<int>(samples[s].size());
     return n >= o.min_reliable_pixels && n >= o.min_reliable_fraction * seg.Size(s);
@@ -712,24 +649,14 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
   for (int s = 0; s < count; ++s)
     if (has_plane[s]) plane_set.push_back(planes[s]);
   if (plane_set.empty()) plane_set.push_back({0, 0, dmin + 0.5 * (nd - 1)});
+  return plane_set;
+}
 
-  // Matching cost of a segment under a plane; stops early once above `bound`.
-  // Pixels without a cross-checked match (occluded ones among them) weigh
-  // unreliable_weight.
-  const float unreliable_weight = static_cast<float>(o.unreliable_weight);
-  auto segment_cost = [&](int s, const DisparityPlane& p, double bound) {
-    double c = 0;
-    for (int i = seg.offset[s]; i < seg.offset[s + 1]; ++i) {
-      const int px = seg.pixel[i] % w, py = seg.pixel[i] / w;
-      const float pixel_cost = vol.AtReal(px, py, p.At(px, py));
-      c += reliable[seg.pixel[i]] >= 0 ? pixel_cost : unreliable_weight * pixel_cost;
-      if (c > bound) return c;
-    }
-    return c;
-  };
-
-  // Plane-set refinement: assign every segment its cheapest plane, refit
-  // each plane over the reliable pixels of the segments that chose it.
+std::vector<DisparityPlane> RefinePlaneSet(std::vector<DisparityPlane> plane_set,
+                                           const Segmentation& seg,
+                                           const std::vector<std::vector<cv::Point3f>>& samples,
+                                           const SegmentCost& segment_cost, const SfaOptions& o) {
+  const int count = seg.count, w = seg.Width(), h = seg.labels.rows;
   std::vector<cv::Rect2d> seg_box(count);
   for (int s = 0; s < count; ++s) {
     int x0 = w, y0 = h, x1 = 0, y1 = 0;
@@ -796,46 +723,110 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
     }
     plane_set = std::move(next);
   }
-  if (o.fronto_planes)
-    for (int d = in.min_disparity; d <= in.max_disparity; ++d) plane_set.push_back({0, 0, 1.0 * d});
-  const int nl = static_cast<int>(plane_set.size());
-  spdlog::debug("sfa: {} planes after refinement ({:.2f} s)", nl, elapsed());
+  return plane_set;
+}
 
-  // Data term of every (segment, plane).
+std::vector<float> DataTerm(int count, const std::vector<DisparityPlane>& planes,
+                            const SegmentCost& cost) {
+  const int nl = static_cast<int>(planes.size());
   std::vector<float> data(static_cast<size_t>(count) * nl);
   ParallelFor(0, count, [&](int64_t s) {
     for (int l = 0; l < nl; ++l)
       data[static_cast<size_t>(s) * nl + l] = static_cast<float>(
-          segment_cost(static_cast<int>(s), plane_set[l], std::numeric_limits<double>::infinity()));
+          cost(static_cast<int>(s), planes[l], std::numeric_limits<double>::infinity()));
   });
+  return data;
+}
 
-  // Min-sum loopy BP with a Potts penalty smoothness * border length.
-  // Sequential sweeps (forward then backward) in segment order, deterministic.
-  const SegmentGraph g = BuildGraph(labels, count);
-  std::vector<float> penalty(g.nbr.size());
-  {
-    const cv::Mat colour = ToFloat255(in.left);
-    const int ch = colour.channels();
-    std::vector<double> mean(static_cast<size_t>(count) * ch, 0.0);
-    for (int s = 0; s < count; ++s) {
-      for (int i = seg.offset[s]; i < seg.offset[s + 1]; ++i)
-        for (int c = 0; c < ch; ++c)
-          mean[static_cast<size_t>(s) * ch + c] += colour.ptr<float>()[seg.pixel[i] * ch + c];
-      for (int c = 0; c < ch; ++c) mean[static_cast<size_t>(s) * ch + c] /= seg.Size(s);
+SegmentGraph BuildGraph(const cv::Mat& labels, int count) {
+  const int w = labels.cols, h = labels.rows;
+  const int* lab = labels.ptr<int>();
+  std::vector<uint64_t> pairs;
+  auto add = [&](int a, int b) {
+    if (a == b) return;
+    pairs.push_back((static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b));
+    pairs.push_back((static_cast<uint64_t>(b) << 32) | static_cast<uint32_t>(a));
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (x + 1 < w) add(lab[y * w + x], lab[y * w + x + 1]);
+      if (y + 1 < h) add(lab[y * w + x], lab[(y + 1) * w + x]);
     }
-    for (int s = 0; s < count; ++s)
-      for (int e = g.offset[s]; e < g.offset[s + 1]; ++e) {
-        double d2 = 0;
-        for (int c = 0; c < ch; ++c) {
-          const double diff =
-              mean[static_cast<size_t>(s) * ch + c] - mean[static_cast<size_t>(g.nbr[e]) * ch + c];
-          d2 += diff * diff;
-        }
-        const double similarity =
-            o.colour_sigma > 0 ? std::exp(-std::sqrt(d2) / o.colour_sigma) : 1;
-        penalty[e] = static_cast<float>(o.smoothness * g.border[e] * similarity);
-      }
+  std::sort(pairs.begin(), pairs.end());
+  SegmentGraph g;
+  g.offset.assign(count + 1, 0);
+  for (size_t i = 0; i < pairs.size();) {
+    size_t j = i;
+    while (j < pairs.size() && pairs[j] == pairs[i]) ++j;
+    const int a = static_cast<int>(pairs[i] >> 32), b = static_cast<int>(pairs[i] & 0xffffffffu);
+    g.nbr.push_back(b);
+    g.border.push_back(static_cast<float>(j - i));
+    ++g.offset[a + 1];
+    i = j;
   }
+  for (int s = 0; s < count; ++s) g.offset[s + 1] += g.offset[s];
+  g.reverse.resize(g.nbr.size());
+  for (int a = 0; a < count; ++a)
+    for (int e = g.offset[a]; e < g.offset[a + 1]; ++e) {
+      const int b = g.nbr[e];
+      const auto begin = g.nbr.begin() + g.offset[b], end = g.nbr.begin() + g.offset[b + 1];
+      g.reverse[e] = static_cast<int>(std::lower_bound(begin, end, a) - g.nbr.begin());
+    }
+  return g;
+}
+
+std::vector<float> BorderPenalties(const cv::Mat& left, const Segmentation& seg,
+                                   const SegmentGraph& g, double smoothness, double colour_sigma) {
+  const int count = seg.count;
+  std::vector<float> penalty(g.nbr.size());
+  const cv::Mat colour = ToFloat255(left);
+  const int ch = colour.channels();
+  std::vector<double> mean(static_cast<size_t>(count) * ch, 0.0);
+  for (int s = 0; s < count; ++s) {
+    for (int i = seg.offset[s]; i < seg.offset[s + 1]; ++i)
+      for (int c = 0; c < ch; ++c)
+        mean[static_cast<size_t>(s) * ch + c] += colour.ptr<float>()[seg.pixel[i] * ch + c];
+    for (int c = 0; c < ch; ++c) mean[static_cast<size_t>(s) * ch + c] /= seg.Size(s);
+  }
+  for (int s = 0; s < count; ++s)
+    for (int e = g.offset[s]; e < g.offset[s + 1]; ++e) {
+      double d2 = 0;
+      for (int c = 0; c < ch; ++c) {
+        const double diff =
+            mean[static_cast<size_t>(s) * ch + c] - mean[static_cast<size_t>(g.nbr[e]) * ch + c];
+        d2 += diff * diff;
+      }
+      const double similarity = colour_sigma > 0 ? std::exp(-std::sqrt(d2) / colour_sigma) : 1;
+      penalty[e] = static_cast<float>(smoothness * g.border[e] * similarity);
+    }
+  return penalty;
+}
+
+namespace {
+
+// The cheapest label of every segment into `label`; whether any changed.
+bool DecideLabels(const std::vector<float>& cost, int nl, std::vector<int>& label) {
+  bool changed = false;
+  for (size_t s = 0; s < label.size(); ++s) {
+    const float* b = cost.data() + s * nl;
+    const int arg = static_cast<int>(std::min_element(b, b + nl) - b);
+    changed |= arg != label[s];
+    label[s] = arg;
+  }
+  return changed;
+}
+
+}  // namespace
+
+std::vector<int> CheapestLabels(const std::vector<float>& cost, int num_labels) {
+  std::vector<int> label(cost.size() / num_labels, 0);
+  DecideLabels(cost, num_labels, label);
+  return label;
+}
+
+std::vector<int> BeliefPropagation(const SegmentGraph& g, const std::vector<float>& data,
+                                   const std::vector<float>& penalty, int nl, int iterations) {
+  const int count = static_cast<int>(g.offset.size()) - 1;
   std::vector<float> msg(g.nbr.size() * nl, 0.f);  // msg[e] = message along edge e (s -> nbr)
   std::vector<float> belief(data);                 // data + all incoming messages
   std::vector<float> h_buf(nl);
@@ -860,43 +851,11 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
     }
   };
   std::vector<int> label(count, 0);
-  auto decide = [&]() {
-    bool changed = false;
-    for (int s = 0; s < count; ++s) {
-      const float* b = belief.data() + static_cast<size_t>(s) * nl;
-      const int arg = static_cast<int>(std::min_element(b, b + nl) - b);
-      changed |= arg != label[s];
-      label[s] = arg;
-    }
-    return changed;
-  };
-  decide();
-  const float lo = static_cast<float>(in.min_disparity), hi = static_cast<float>(in.max_disparity);
-  auto paint = [&](cv::Mat* out) {
-    out->create(h, w, CV_32FC1);
-    for (int s = 0; s < count; ++s) {
-      const DisparityPlane& p = plane_set[label[s]];
-      for (int i = seg.offset[s]; i < seg.offset[s + 1]; ++i) {
-        const int px = seg.pixel[i] % w, py = seg.pixel[i] / w;
-        out->at<float>(py, px) = std::clamp(static_cast<float>(p.At(px, py)), lo, hi);
-      }
-    }
-  };
-  if (details) {
-    details->segments = labels;
-    details->reliable.create(h, w, CV_32FC1);
-    for (int i = 0; i < w * h; ++i)
-      details->reliable.ptr<float>()[i] = reliable[i] >= 0
-                                              ? static_cast<float>(dmin + reliable[i])
-                                              : std::numeric_limits<float>::quiet_NaN();
-    paint(&details->cheapest_plane);
-    details->weight = wgt;
-    details->num_planes = nl;
-  }
-  for (int iter = 0; iter < o.bp_iterations; ++iter) {
+  DecideLabels(belief, nl, label);
+  for (int iter = 0; iter < iterations; ++iter) {
     for (int s = 0; s < count; ++s) update_node(s);
     for (int s = count - 1; s >= 0; --s) update_node(s);
-    const bool changed = decide();
+    const bool changed = DecideLabels(belief, nl, label);
     if (spdlog::should_log(spdlog::level::trace)) {
       double energy = 0;
       for (int s = 0; s < count; ++s) {
@@ -908,52 +867,122 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
     }
     if (!changed && iter > 2) break;
   }
+  return label;
+}
 
+cv::Mat PaintPlanes(const Segmentation& seg, const std::vector<DisparityPlane>& planes,
+                    const std::vector<int>& segment_plane, float lo, float hi) {
+  const int w = seg.Width();
+  cv::Mat out(seg.labels.rows, w, CV_32FC1);
+  for (int s = 0; s < seg.count; ++s) {
+    const DisparityPlane& p = planes[segment_plane[s]];
+    for (int i = seg.offset[s]; i < seg.offset[s + 1]; ++i) {
+      const int px = seg.pixel[i] % w, py = seg.pixel[i] / w;
+      out.at<float>(py, px) = std::clamp(static_cast<float>(p.At(px, py)), lo, hi);
+    }
+  }
+  return out;
+}
+
+void BorderPass(const Segmentation& seg, const std::vector<int>& label,
+                const std::vector<DisparityPlane>& planes, const CostVolume& vol, int r,
+                float margin, float lo, float hi, cv::Mat* disparity) {
+  // Reads labels only: deterministic.
+  const int w = seg.Width(), h = seg.labels.rows;
+  const int* lab = seg.labels.ptr<int>();
+  ParallelFor(0, h, [&](int64_t y64) {
+    const int y = static_cast<int>(y64);
+    float* out = disparity->ptr<float>(y);
+    std::vector<int> candidates;
+    for (int x = 0; x < w; ++x) {
+      const int own = label[lab[y * w + x]];
+      candidates.clear();
+      for (int v = std::max(0, y - r); v <= std::min(h - 1, y + r); ++v)
+        for (int u = std::max(0, x - r); u <= std::min(w - 1, x + r); ++u) {
+          const int l = label[lab[v * w + u]];
+          if (l != own && std::find(candidates.begin(), candidates.end(), l) == candidates.end())
+            candidates.push_back(l);
+        }
+      if (candidates.empty()) continue;
+      float best = vol.AtReal(x, y, planes[own].At(x, y)) - margin;
+      int arg = own;
+      std::sort(candidates.begin(), candidates.end());
+      for (int l : candidates) {
+        const float c = vol.AtReal(x, y, planes[l].At(x, y));
+        if (c < best) {
+          best = c;
+          arg = l;
+        }
+      }
+      out[x] = std::clamp(static_cast<float>(planes[arg].At(x, y)), lo, hi);
+    }
+  });
+}
+
+}  // namespace sfa
+
+SfaMatcher::SfaMatcher(const SfaOptions& options) : options_(options) {
+  if (auto why = options_.Check(); !why.empty()) throw InputError("sfa: " + why);
+}
+
+MatchResult SfaMatcher::Match(const MatchInput& in) const { return Match(in, nullptr); }
+
+MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
+  const SfaOptions& o = options_;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const int w = in.left.cols, h = in.left.rows;
+  const int dmin = in.min_disparity, nd = in.max_disparity - in.min_disparity + 1;
+  const float lo = static_cast<float>(in.min_disparity), hi = static_cast<float>(in.max_disparity);
+
+  const sfa::Segmentation seg = sfa::SegmentLeft(in.left, o);
+  spdlog::debug("sfa: {} segments ({:.2f} s)", seg.count, elapsed());
+
+  const sfa::AdaptedCosts costs = sfa::SelfAdaptingCosts(in.left, in.right, dmin, nd, o);
+  const std::vector<int>& reliable = costs.reliable;
+  spdlog::debug("sfa: weight {:.2f}, {} reliable pixels, cost cap {:.2f} ({:.2f} s)", costs.weight,
+                std::count_if(reliable.begin(), reliable.end(), [](int k) { return k >= 0; }),
+                costs.volume.truncation, elapsed());
+
+  const auto samples = sfa::ReliableSamples(seg, reliable, dmin);
+  const sfa::SegmentCost segment_cost(seg, costs.volume, reliable, o.unreliable_weight);
+  std::vector<DisparityPlane> planes = sfa::RefinePlaneSet(
+      sfa::InitialPlanes(seg, samples, o, dmin, nd), seg, samples, segment_cost, o);
+  if (o.fronto_planes)
+    for (int d = in.min_disparity; d <= in.max_disparity; ++d) planes.push_back({0, 0, 1.0 * d});
+  const int nl = static_cast<int>(planes.size());
+  spdlog::debug("sfa: {} planes after refinement ({:.2f} s)", nl, elapsed());
+
+  const std::vector<float> data = sfa::DataTerm(seg.count, planes, segment_cost);
+  const sfa::SegmentGraph graph = sfa::BuildGraph(seg.labels, seg.count);
+  const std::vector<float> penalty =
+      sfa::BorderPenalties(in.left, seg, graph, o.smoothness, o.colour_sigma);
+  const std::vector<int> label = sfa::BeliefPropagation(graph, data, penalty, nl, o.bp_iterations);
   spdlog::debug("sfa: belief propagation done ({:.2f} s)", elapsed());
   if (details) {
-    details->planes = plane_set;
+    details->segments = seg.labels;
+    details->reliable.create(h, w, CV_32FC1);
+    for (int i = 0; i < w * h; ++i)
+      details->reliable.ptr<float>()[i] = reliable[i] >= 0
+                                              ? static_cast<float>(dmin + reliable[i])
+                                              : std::numeric_limits<float>::quiet_NaN();
+    details->cheapest_plane = sfa::PaintPlanes(seg, planes, sfa::CheapestLabels(data, nl), lo, hi);
+    details->weight = costs.weight;
+    details->num_planes = nl;
+    details->planes = planes;
     details->segment_plane = label;
     details->data_cost = data;
   }
 
   MatchResult result;
-  paint(&result.disparity);
-  if (o.border_radius > 0) {
-    // Segments that straddle a depth edge: pixels near a segment border may
-    // belong to the surface of a neighbouring segment. Each takes the plane
-    // (of the segments within the radius) that matches it best, its own plane
-    // unless another is cheaper by the margin. Reads labels only: deterministic.
-    const int r = o.border_radius;
-    const float margin = static_cast<float>(o.border_margin);
-    const int* lab = labels.ptr<int>();
-    ParallelFor(0, h, [&](int64_t y64) {
-      const int y = static_cast<int>(y64);
-      float* out = result.disparity.ptr<float>(y);
-      std::vector<int> candidates;
-      for (int x = 0; x < w; ++x) {
-        const int own = label[lab[y * w + x]];
-        candidates.clear();
-        for (int v = std::max(0, y - r); v <= std::min(h - 1, y + r); ++v)
-          for (int u = std::max(0, x - r); u <= std::min(w - 1, x + r); ++u) {
-            const int l = label[lab[v * w + u]];
-            if (l != own && std::find(candidates.begin(), candidates.end(), l) == candidates.end())
-              candidates.push_back(l);
-          }
-        if (candidates.empty()) continue;
-        float best = vol.AtReal(x, y, plane_set[own].At(x, y)) - margin;
-        int arg = own;
-        std::sort(candidates.begin(), candidates.end());
-        for (int l : candidates) {
-          const float c = vol.AtReal(x, y, plane_set[l].At(x, y));
-          if (c < best) {
-            best = c;
-            arg = l;
-          }
-        }
-        out[x] = std::clamp(static_cast<float>(plane_set[arg].At(x, y)), lo, hi);
-      }
-    });
-  }
+  result.disparity = sfa::PaintPlanes(seg, planes, label, lo, hi);
+  // Segments that straddle a depth edge: pixels near a segment border may
+  // belong to the surface of a neighbouring segment.
+  if (o.border_radius > 0)
+    sfa::BorderPass(seg, label, planes, costs.volume, o.border_radius,
+                    static_cast<float>(o.border_margin), lo, hi, &result.disparity);
   return result;
 }
 
