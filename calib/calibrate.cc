@@ -535,19 +535,13 @@ Rig CalibrationResult::ToRig() const {
   return rig;
 }
 
-CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOptions& opt) {
-  if (auto why = opt.Check(); !why.empty()) throw InputError("calibration options: " + why);
-  if (auto why = data.board.Check(); !why.empty()) throw InputError("board: " + why);
+namespace {
+
+// The result before any solve: every frame with its key, no RMS, no notes.
+CalibrationResult EmptyResult(const CalibrationData& data, DistortionModel model) {
   const int nc = data.NumCameras(), nf = data.NumFrames();
-  if (nc == 0) throw InputError("no camera to calibrate");
-  if (nf < opt.min_frames_per_camera) {
-    throw InputError(
-        fmt::format("{} frame(s) given; calibration needs at least {} views of the "
-                    "board in different poses",
-                    nf, opt.min_frames_per_camera));
-  }
   CalibrationResult res;
-  res.model = opt.model;
+  res.model = model;
   res.frames.resize(nf);
   for (int f = 0; f < nf; ++f) {
     res.frames[f].key = data.frame_keys[f];
@@ -555,22 +549,23 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     res.frames[f].note.assign(nc, "");
     res.frames[f].dropped.assign(nc, DropReason::kNone);
   }
+  return res;
+}
 
-  // 1. Each camera alone, then the camera poses over the view graph.
-  std::vector<CameraInit> init;
-  for (int c = 0; c < nc; ++c) init.push_back(InitialiseCamera(data, c, opt, res.frames, res.log));
-  const std::vector<Rigid3d> cam_from_rig = InitialiseRig(data, init, res.log);
-
-  std::vector<CameraBlocks> cams(nc);
+// The solver's starting point: each camera's initial intrinsics and its pose
+// in the rig, each frame's board pose from the camera that fits it best
+// (frames no camera kept stay at the identity and get no observation).
+void InitialBlocks(const std::vector<CameraInit>& init, const std::vector<Rigid3d>& cam_from_rig,
+                   int nf, std::vector<CameraBlocks>& cams, std::vector<FrameBlocks>& frames) {
+  const int nc = static_cast<int>(init.size());
+  cams.assign(nc, {});
   for (int c = 0; c < nc; ++c) {
     const cv::Matx33d& k = init[c].k;
     cams[c].intrinsics = {k(0, 0), k(1, 1), k(0, 2), k(1, 2)};
     for (int i = 0; i < 5; ++i) cams[c].distortion[i] = init[c].dist.at<double>(i);
     SetPose(cam_from_rig[c], cams[c].q, cams[c].t);
   }
-  // Board poses from the camera that fits the frame best.
-  std::vector<FrameBlocks> frames(nf);
-  std::vector<bool> frame_ok(nf, false);
+  frames.assign(nf, {});
   for (int f = 0; f < nf; ++f) {
     int best = -1;
     for (int c = 0; c < nc; ++c) {
@@ -580,15 +575,17 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
       }
     }
     if (best < 0) continue;
-    frame_ok[f] = true;
     SetPose(cam_from_rig[best].Inverse() * *init[best].cam_from_board[f], frames[f].q, frames[f].t);
   }
+}
 
-  // 2. Observations of the frames that survived the initialisation.
+// The detected points of the (frame, camera) views that survived the initialisation.
+std::vector<Observation> CollectObservations(const CalibrationData& data,
+                                             const std::vector<CameraInit>& init) {
   const auto board = data.board.ObjectPoints();
   std::vector<Observation> obs;
-  for (int f = 0; f < nf; ++f) {
-    for (int c = 0; c < nc; ++c) {
+  for (int f = 0; f < data.NumFrames(); ++f) {
+    for (int c = 0; c < data.NumCameras(); ++c) {
       if (!init[c].cam_from_board[f]) continue;
       const auto& pts = data.points[f][c];
       for (int k = 0; k < static_cast<int>(pts.size()); ++k) {
@@ -597,60 +594,79 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
       }
     }
   }
+  return obs;
+}
 
-  // 3. Huber-robust solves with outlier rejection, then a plain least-squares solve.
-  Refiner refiner(opt, cams, frames);
+// One rejection round after a robust solve: points beyond outlier_sigma
+// robust sigmas (at least min_outlier_px) become outliers, and a view with
+// more than max_outlier_fraction of its points rejected is dropped whole.
+// Returns the number of points newly rejected; `limit` receives the threshold.
+int RejectOutliers(const CalibrationData& data, const CalibrationOptions& opt, int round,
+                   const std::vector<CameraBlocks>& cams, const std::vector<FrameBlocks>& frames,
+                   std::vector<Observation>& obs, CalibrationResult& res, double& limit) {
+  std::vector<double> norms;
+  std::vector<double> all(obs.size(), 0);
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (obs[i].outlier) continue;
+    all[i] = EvalResidual(opt.model, obs[i], cams[obs[i].camera], frames[obs[i].frame]).norm();
+    norms.push_back(all[i]);
+  }
+  // Median of the 2D residual norm is 1.1774 sigma for Gaussian noise of sigma per coordinate.
+  const double sigma = Median(norms) / 1.1774;
+  limit = std::max(opt.outlier_sigma * sigma, opt.min_outlier_px);
+  int fresh = 0;
+  std::map<std::pair<int, int>, std::pair<int, int>> per_obs;  // (camera, frame) -> (outliers, all)
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (obs[i].outlier) continue;
+    auto& counts = per_obs[{obs[i].camera, obs[i].frame}];
+    ++counts.second;
+    if (all[i] > limit) {
+      obs[i].outlier = true;
+      obs[i].reason =
+          fmt::format("residual {:.3f} px > {:.3f} px (round {})", all[i], limit, round);
+      ++counts.first;
+      ++fresh;
+    }
+  }
+  for (const auto& [cf, counts] : per_obs) {
+    if (counts.first <= opt.max_outlier_fraction * counts.second) continue;
+    const auto [c, f] = cf;
+    res.frames[f].dropped[c] = DropReason::kOutliers;
+    res.frames[f].note[c] =
+        fmt::format("{} of {} points were outliers", counts.first, counts.second);
+    res.log.push_back(fmt::format("camera '{}': frame {} dropped ({})", data.camera_names[c],
+                                  data.frame_keys[f], res.frames[f].note[c]));
+    for (Observation& o : obs) {
+      if (o.camera == c && o.frame == f && !o.outlier) {
+        o.outlier = true;
+        o.reason = "its frame was dropped (" + res.frames[f].note[c] + ")";
+        ++fresh;
+      }
+    }
+  }
+  return fresh;
+}
+
+// The joint solve of every camera and board pose: Huber-robust solves with
+// outlier rejection until no point is rejected (at most max_outlier_rounds),
+// then a plain least-squares solve over the inliers, whose summary it returns.
+// Writes the solver report and the rejection notes into `res`.
+ceres::Solver::Summary JointSolve(const CalibrationData& data, const CalibrationOptions& opt,
+                                  Refiner& refiner, const std::vector<CameraBlocks>& cams,
+                                  const std::vector<FrameBlocks>& frames,
+                                  std::vector<Observation>& obs, CalibrationResult& res) {
   std::ostringstream report;
   for (int round = 0; round < std::max(opt.max_outlier_rounds, 1); ++round) {
     if (opt.max_outlier_rounds == 0) break;  // plain least squares over every point
     const ceres::Solver::Summary s = refiner.Solve(obs, /*robust=*/true);
     report << "robust solve " << round << ": " << s.BriefReport() << "\n";
     if (!s.IsSolutionUsable()) throw InputError("calibration did not converge: " + s.BriefReport());
-    std::vector<double> norms;
-    std::vector<double> all(obs.size(), 0);
-    for (size_t i = 0; i < obs.size(); ++i) {
-      if (obs[i].outlier) continue;
-      all[i] = EvalResidual(opt.model, obs[i], cams[obs[i].camera], frames[obs[i].frame]).norm();
-      norms.push_back(all[i]);
-    }
-    // Median of the 2D residual norm is 1.1774 sigma for Gaussian noise of sigma per coordinate.
-    const double sigma = Median(norms) / 1.1774;
-    const double limit = std::max(opt.outlier_sigma * sigma, opt.min_outlier_px);
-    int fresh = 0;
-    std::map<std::pair<int, int>, std::pair<int, int>>
-        per_obs;  // (camera, frame) -> (outliers, all)
-    for (size_t i = 0; i < obs.size(); ++i) {
-      if (obs[i].outlier) continue;
-      auto& counts = per_obs[{obs[i].camera, obs[i].frame}];
-      ++counts.second;
-      if (all[i] > limit) {
-        obs[i].outlier = true;
-        obs[i].reason =
-            fmt::format("residual {:.3f} px > {:.3f} px (round {})", all[i], limit, round);
-        ++counts.first;
-        ++fresh;
-      }
-    }
-    for (const auto& [cf, counts] : per_obs) {
-      if (counts.first <= opt.max_outlier_fraction * counts.second) continue;
-      const auto [c, f] = cf;
-      res.frames[f].dropped[c] = DropReason::kOutliers;
-      res.frames[f].note[c] =
-          fmt::format("{} of {} points were outliers", counts.first, counts.second);
-      res.log.push_back(fmt::format("camera '{}': frame {} dropped ({})", data.camera_names[c],
-                                    data.frame_keys[f], res.frames[f].note[c]));
-      for (Observation& o : obs) {
-        if (o.camera == c && o.frame == f && !o.outlier) {
-          o.outlier = true;
-          o.reason = "its frame was dropped (" + res.frames[f].note[c] + ")";
-          ++fresh;
-        }
-      }
-    }
+    double limit = 0;
+    const int fresh = RejectOutliers(data, opt, round, cams, frames, obs, res, limit);
     if (fresh == 0) break;
     res.log.push_back(
         fmt::format("outlier round {}: {} point(s) beyond {:.3f} px", round, fresh, limit));
-    for (int c = 0; c < nc; ++c) {
+    for (int c = 0; c < data.NumCameras(); ++c) {
       if (std::none_of(obs.begin(), obs.end(),
                        [&](const Observation& o) { return o.camera == c && !o.outlier; })) {
         throw InputError("camera '" + data.camera_names[c] +
@@ -664,8 +680,18 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     throw InputError("calibration did not converge: " + final_summary.BriefReport());
   }
   res.solver_report = report.str();
+  return final_summary;
+}
 
-  // 4. Residuals and RMS.
+// The rig of the result from the solved blocks: residuals and RMS overall,
+// per camera and per view, the cameras, the board poses and the working
+// distance. `num_effective_parameters` (of the final solve) sets sigma_px's
+// degrees of freedom.
+void AssembleResult(const CalibrationData& data, const CalibrationOptions& opt,
+                    const std::vector<CameraBlocks>& cams, const std::vector<FrameBlocks>& frames,
+                    const std::vector<Observation>& obs, int num_effective_parameters,
+                    CalibrationResult& res) {
+  const int nc = data.NumCameras(), nf = data.NumFrames();
   std::vector<double> cam_all_sq(nc, 0);
   std::vector<int> cam_all_n(nc, 0);
   std::vector<double> cam_sq(nc, 0), frame_sq(static_cast<size_t>(nf) * nc, 0);
@@ -691,7 +717,7 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
   }
   res.rms_px = std::sqrt(total_sq / res.num_points);
   res.rms_coord_px = res.rms_px / std::sqrt(2.0);
-  const int ndof = 2 * res.num_points - final_summary.num_effective_parameters;
+  const int ndof = 2 * res.num_points - num_effective_parameters;
   res.sigma_px = ndof > 0 ? std::sqrt(total_sq / ndof) : kNaN;
 
   const int nd = NumDistortionParams(opt.model);
@@ -732,61 +758,98 @@ CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOpt
     distances.push_back((res.cameras[0].cam_from_rig * (fr.rig_from_board * centre)).norm());
   }
   res.working_distance_m = Median(distances);
-  (void)frame_ok;
+}
 
-  // 5. Covariance of the camera parameters (ambient Ceres blocks, then mapped
-  // to intrinsics, distortion, rotation vector and translation).
-  if (opt.compute_covariance) {
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::SPARSE_QR;
-    copt.sparse_linear_algebra_library_type =
-        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
-                                                                              : ceres::EIGEN_SPARSE;
-    copt.num_threads = 1;
-    ceres::Covariance covariance(copt);
-    std::vector<const double*> blocks;
-    std::vector<int> sizes;
-    const int nd_block = opt.model == DistortionModel::kRational8 ? 8 : 5;
-    for (const CameraBlocks& c : cams) {
-      blocks.insert(blocks.end(),
-                    {c.intrinsics.data(), c.distortion.data(), c.q.data(), c.t.data()});
-      sizes.insert(sizes.end(), {4, nd_block, 4, 3});
+// The covariance of the camera parameters (ambient Ceres blocks, then mapped
+// to intrinsics, distortion, rotation vector and translation) scaled by
+// sigma_px^2, and each camera's standard deviations; a rank-deficient
+// Jacobian leaves covariance_ok false with the reason.
+void ComputeCovariance(const CalibrationOptions& opt, const std::vector<CameraBlocks>& cams,
+                       ceres::Problem& problem, CalibrationResult& res) {
+  const int nc = static_cast<int>(cams.size());
+  const int nd = NumDistortionParams(opt.model);
+  ceres::Covariance::Options copt;
+  copt.algorithm_type = ceres::SPARSE_QR;
+  copt.sparse_linear_algebra_library_type =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                            : ceres::EIGEN_SPARSE;
+  copt.num_threads = 1;
+  ceres::Covariance covariance(copt);
+  std::vector<const double*> blocks;
+  std::vector<int> sizes;
+  const int nd_block = opt.model == DistortionModel::kRational8 ? 8 : 5;
+  for (const CameraBlocks& c : cams) {
+    blocks.insert(blocks.end(), {c.intrinsics.data(), c.distortion.data(), c.q.data(), c.t.data()});
+    sizes.insert(sizes.end(), {4, nd_block, 4, 3});
+  }
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
+  }
+  if (!covariance.Compute(pairs, &problem)) {
+    res.covariance_message =
+        "ceres::Covariance::Compute failed: the Jacobian is rank deficient (some parameter is "
+        "not constrained by the data; fix it or add views)";
+    res.log.push_back(res.covariance_message);
+  } else {
+    const int amb = std::accumulate(sizes.begin(), sizes.end(), 0);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> ambient(amb, amb);
+    covariance.GetCovarianceMatrix(blocks, ambient.data());
+    const int np = NumCameraParams(opt.model);
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(nc * np, amb);
+    const int amb_cam = 4 + nd_block + 7;
+    for (int c = 0; c < nc; ++c) {
+      const int r0 = c * np, c0 = c * amb_cam;
+      a.block(r0, c0, 4, 4).setIdentity();
+      for (int i = 0; i < nd; ++i) a(r0 + 4 + i, c0 + 4 + i) = 1;
+      a.block(r0 + 4 + nd, c0 + 4 + nd_block, 3, 4) = QuaternionToRotationJacobian(cams[c].q);
+      a.block(r0 + 7 + nd, c0 + 8 + nd_block, 3, 3).setIdentity();
     }
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (size_t i = 0; i < blocks.size(); ++i) {
-      for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
-    }
-    if (!covariance.Compute(pairs, &refiner.problem())) {
-      res.covariance_message =
-          "ceres::Covariance::Compute failed: the Jacobian is rank deficient (some parameter is "
-          "not constrained by the data; fix it or add views)";
-      res.log.push_back(res.covariance_message);
-    } else {
-      const int amb = std::accumulate(sizes.begin(), sizes.end(), 0);
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> ambient(amb, amb);
-      covariance.GetCovarianceMatrix(blocks, ambient.data());
-      const int np = NumCameraParams(opt.model);
-      Eigen::MatrixXd a = Eigen::MatrixXd::Zero(nc * np, amb);
-      const int amb_cam = 4 + nd_block + 7;
-      for (int c = 0; c < nc; ++c) {
-        const int r0 = c * np, c0 = c * amb_cam;
-        a.block(r0, c0, 4, 4).setIdentity();
-        for (int i = 0; i < nd; ++i) a(r0 + 4 + i, c0 + 4 + i) = 1;
-        a.block(r0 + 4 + nd, c0 + 4 + nd_block, 3, 4) = QuaternionToRotationJacobian(cams[c].q);
-        a.block(r0 + 7 + nd, c0 + 8 + nd_block, 3, 3).setIdentity();
-      }
-      // Coefficient-wise products: Eigen's blocked GEMM trips GCC 12's -Wmaybe-uninitialized with
-      // AVX-512.
-      const Eigen::MatrixXd a_ambient = a.lazyProduct(ambient);
-      res.covariance = res.sigma_px * res.sigma_px * a_ambient.lazyProduct(a.transpose());
-      res.covariance_ok = true;
-      for (int c = 0; c < nc; ++c) {
-        auto& sd = res.cameras[c].stddev;
-        for (int i = 0; i < np; ++i)
-          sd.push_back(std::sqrt(std::max(0.0, res.covariance(c * np + i, c * np + i))));
-      }
+    // Coefficient-wise products: Eigen's blocked GEMM trips GCC 12's -Wmaybe-uninitialized with
+    // AVX-512.
+    const Eigen::MatrixXd a_ambient = a.lazyProduct(ambient);
+    res.covariance = res.sigma_px * res.sigma_px * a_ambient.lazyProduct(a.transpose());
+    res.covariance_ok = true;
+    for (int c = 0; c < nc; ++c) {
+      auto& sd = res.cameras[c].stddev;
+      for (int i = 0; i < np; ++i)
+        sd.push_back(std::sqrt(std::max(0.0, res.covariance(c * np + i, c * np + i))));
     }
   }
+}
+
+}  // namespace
+
+CalibrationResult CalibrateRig(const CalibrationData& data, const CalibrationOptions& opt) {
+  if (auto why = opt.Check(); !why.empty()) throw InputError("calibration options: " + why);
+  if (auto why = data.board.Check(); !why.empty()) throw InputError("board: " + why);
+  const int nc = data.NumCameras(), nf = data.NumFrames();
+  if (nc == 0) throw InputError("no camera to calibrate");
+  if (nf < opt.min_frames_per_camera) {
+    throw InputError(
+        fmt::format("{} frame(s) given; calibration needs at least {} views of the "
+                    "board in different poses",
+                    nf, opt.min_frames_per_camera));
+  }
+  CalibrationResult res = EmptyResult(data, opt.model);
+
+  // 1. Each camera alone, then the camera poses over the view graph.
+  std::vector<CameraInit> init;
+  for (int c = 0; c < nc; ++c) init.push_back(InitialiseCamera(data, c, opt, res.frames, res.log));
+  const std::vector<Rigid3d> cam_from_rig = InitialiseRig(data, init, res.log);
+  std::vector<CameraBlocks> cams;
+  std::vector<FrameBlocks> frames;
+  InitialBlocks(init, cam_from_rig, nf, cams, frames);
+
+  // 2. The joint solve over the observations that survived the initialisation.
+  std::vector<Observation> obs = CollectObservations(data, init);
+  Refiner refiner(opt, cams, frames);
+  const ceres::Solver::Summary final_summary =
+      JointSolve(data, opt, refiner, cams, frames, obs, res);
+
+  // 3. The rig, residuals and RMS; 4. the covariance of the camera parameters.
+  AssembleResult(data, opt, cams, frames, obs, final_summary.num_effective_parameters, res);
+  if (opt.compute_covariance) ComputeCovariance(opt, cams, refiner.problem(), res);
   return res;
 }
 
