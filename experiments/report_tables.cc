@@ -5,6 +5,20 @@
 
 namespace thirdeye::experiments::report {
 
+namespace {
+
+// One row per matcher, opening with its name (not bold).
+void StartRows(const std::vector<std::string>& matchers, Table& t) {
+  t.rows.assign(matchers.size(), {});
+  t.bold.assign(matchers.size(), {});
+  for (size_t m = 0; m < matchers.size(); ++m) {
+    t.rows[m].push_back(matchers[m]);
+    t.bold[m].push_back(false);
+  }
+}
+
+}  // namespace
+
 Table1 BuildTable1(const ReportData& data, const Table1Stats& stats,
                    const CalibrationSpreads& calibration) {
   const auto& cases = data.cases;
@@ -21,12 +35,7 @@ Table1 BuildTable1(const ReportData& data, const Table1Stats& stats,
   }
   t.header.push_back("mean m_N");
   t.header.push_back("mean rank");
-  t.rows.assign(matchers.size(), {});
-  t.bold.assign(matchers.size(), {});
-  for (size_t m = 0; m < matchers.size(); ++m) {
-    t.rows[m].push_back(matchers[m]);
-    t.bold[m].push_back(false);
-  }
+  StartRows(matchers, t);
   for (size_t c = 0; c < cases.size(); ++c)
     for (size_t m = 0; m < matchers.size(); ++m) {
       const MatcherCaseStats& st = stats.cells[c][m];
@@ -90,12 +99,7 @@ CsvTable BuildGroundTruthTable(const ReportData& data) {
     t.header.push_back("rank GT");
     t.header.push_back("rank m_N");
   }
-  t.rows.assign(matchers.size(), {});
-  t.bold.assign(matchers.size(), {});
-  for (size_t m = 0; m < matchers.size(); ++m) {
-    t.rows[m].push_back(matchers[m]);
-    t.bold[m].push_back(false);
-  }
+  StartRows(matchers, t);
   for (const auto& c : data.gt_cases) {
     std::vector<double> bad(matchers.size()), mn(matchers.size());
     for (size_t m = 0; m < matchers.size(); ++m) {

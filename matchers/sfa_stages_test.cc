@@ -25,6 +25,13 @@ CostVolume ColumnCosts(const std::vector<double>& truth, int h, int nd, float tr
   return v;
 }
 
+// Per column: `left` before column `at`, `right` from there on.
+std::vector<double> Step(int w, int at, double left, double right) {
+  std::vector<double> v(w, left);
+  for (int x = at; x < w; ++x) v[x] = right;
+  return v;
+}
+
 // Label 0 for the columns left of `split`, 1 from there on.
 cv::Mat TwoColumns(int w, int h, int split) {
   cv::Mat labels(h, w, CV_32SC1);
@@ -142,8 +149,7 @@ TEST(SfaStages, BeliefPropagationTradesDataAgainstThePenalty) {
 
 TEST(SfaStages, RefinementRefitsThePlanesAndMergesCloseOnes) {
   const int w = 20, h = 6;
-  std::vector<double> truth(w, 3);
-  for (int x = 10; x < w; ++x) truth[x] = 4;
+  const std::vector<double> truth = Step(w, 10, 3, 4);
   const CostVolume vol = ColumnCosts(truth, h, 8, 10);
   const Segmentation seg = SegmentationOf(TwoColumns(w, h, 10), 2);
   std::vector<int> reliable(w * h);
@@ -176,9 +182,7 @@ TEST(SfaStages, RefinementRefitsThePlanesAndMergesCloseOnes) {
 TEST(SfaStages, BorderPixelsTakeTheNeighbouringPlaneThatMatchesThemBetter) {
   // The surface at disparity 5 begins at column 8; the segments split at 10.
   const int w = 20, h = 4;
-  std::vector<double> truth(w, 3);
-  for (int x = 8; x < w; ++x) truth[x] = 5;
-  const CostVolume vol = ColumnCosts(truth, h, 8, 10);
+  const CostVolume vol = ColumnCosts(Step(w, 8, 3, 5), h, 8, 10);
   const Segmentation seg = SegmentationOf(TwoColumns(w, h, 10), 2);
   const std::vector<DisparityPlane> planes = {{0, 0, 3}, {0, 0, 5}};
   const std::vector<int> label = {0, 1};
