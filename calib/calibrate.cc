@@ -110,11 +110,14 @@ bool SamePose(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>&
   return common >= 4 && sum2 < kSamePosePx * kSamePosePx * common;
 }
 
-CameraInit InitialiseCamera(const CalibrationData& data, int c, const CalibrationOptions& opt,
-                            std::vector<FrameResult>& frames, std::vector<std::string>& log) {
+// The views of camera `c` its initialisation uses: those with at least half
+// the board's points (6 at least) that do not repeat an earlier view exactly
+// (unless keep_repeated_frames); `frames` gets the reason of each dropped
+// view. Throws InputError when the camera never saw the board or its views
+// hold fewer than min_frames_per_camera distinct board poses.
+std::vector<int> SelectViews(const CalibrationData& data, int c, const CalibrationOptions& opt,
+                             std::vector<FrameResult>& frames) {
   const std::string& name = data.camera_names[c];
-  const cv::Size size = data.image_sizes[c];
-  const auto board = data.board.ObjectPoints();
   const int min_points = std::max(6, data.board.NumPoints() / 2);
   std::vector<int> used;
   int seen = 0;
@@ -157,6 +160,18 @@ CameraInit InitialiseCamera(const CalibrationData& data, int c, const Calibratio
         name, distinct_poses.size(), seen, kSamePosePx, opt.min_frames_per_camera));
   }
 
+  return used;
+}
+
+// Camera `c` alone: Zhang's focal length over its selected views, then
+// OpenCV's calibration from it, dropping views that fit badly and starting
+// again (at most four rounds); the kept views' board poses and RMS.
+CameraInit InitialiseCamera(const CalibrationData& data, int c, const CalibrationOptions& opt,
+                            std::vector<FrameResult>& frames, std::vector<std::string>& log) {
+  const std::string& name = data.camera_names[c];
+  const cv::Size size = data.image_sizes[c];
+  const auto board = data.board.ObjectPoints();
+  const std::vector<int> used = SelectViews(data, c, opt, frames);
   std::vector<std::vector<cv::Point3f>> obj(used.size());
   std::vector<std::vector<cv::Point2f>> img(used.size());
   for (size_t i = 0; i < used.size(); ++i) ValidPoints(data, used[i], c, board, obj[i], img[i]);
