@@ -20,7 +20,9 @@
 #include <vector>
 
 #include "core/disparity_ops.h"
+#include "core/image.h"
 #include "core/parallel.h"
+#include "eval/census.h"
 #include "eval/prediction_error.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
@@ -138,9 +140,34 @@ thirdeye::PredictionErrorOptions Variant(const std::string& name) {
   return o;
 }
 
+// The building block: the census words of the reference (5x5, binary), per
+// megapixel; the preparation computes about eleven such planes per frame.
+void BM_CensusWords(benchmark::State& state, const std::string& scene) {
+  const Case& c = Scene(scene);
+  if (!c.ok) {
+    state.SkipWithError((scene + " not found below THIRDEYE_DATA").c_str());
+    return;
+  }
+  thirdeye::ThreadLimit one(1);
+  const cv::Mat luma = thirdeye::ToLumaFloat(c.frame.left);
+  double cpu = 0;
+  int64_t n = 0;
+  for (auto _ : state) {
+    const std::clock_t t = std::clock();
+    benchmark::DoNotOptimize(thirdeye::CensusPlanes({luma}, 2, 0.0));
+    cpu += static_cast<double>(std::clock() - t) / CLOCKS_PER_SEC;
+    ++n;
+  }
+  state.counters["ms_per_mpx"] = 1e3 * (cpu / n) / (c.frame.left.total() / 1e6);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (const char* scene : {"tsukuba", "books"})
+    benchmark::RegisterBenchmark((std::string("BM_CensusWords/") + scene).c_str(),
+                                 [scene](benchmark::State& s) { BM_CensusWords(s, scene); })
+        ->Unit(benchmark::kMillisecond);
   for (const char* scene : {"tsukuba", "books"})
     for (const char* variant :
          {"default", "per_pixel", "translated", "translated_no_search", "census_only",

@@ -155,9 +155,10 @@ std::map<std::string, CaseScore> Score(const std::vector<Frame>& frames,
     const EvaluationMasks masks = MakeEvaluationMasks(f.triplet.gt, f.triplet.left);
     EvaluationMasks textured_masks = masks;
     if (!masks.textureless.empty()) textured_masks.nonocc = masks.nonocc & ~masks.textureless;
+    const PredictionErrorFrame prepared(f.triplet.left, f.triplet.third, f.triplet.geometry,
+                                        with_images);
     for (const ScoredMap& m : f.maps) {
-      const auto r = ComputePredictionError(f.triplet.left, f.triplet.third, m.disparity,
-                                            f.triplet.geometry, with_images);
+      const auto r = prepared.Score(m.disparity);
       score.push_back(r.accurate_percent);
       bad1.push_back(m.bad1);
       if (maps_csv)

@@ -477,6 +477,17 @@ Comparisons Compare(const std::vector<cv::Mat>& pred_in, const std::vector<cv::M
   return out;
 }
 
+// The nonzero offsets of the search within +-radius, at most kSearchStep apart.
+std::vector<double> SearchOffsets(double radius) {
+  std::vector<double> out;
+  const int n = static_cast<int>(std::ceil(radius / kSearchStep - 1e-9));
+  for (int j = 1; j <= n; ++j) {
+    out.push_back(radius * j / n);
+    out.push_back(-radius * j / n);
+  }
+  return out;
+}
+
 // Bit j set where neighbour j of reference pixel (x, y) lies inside the
 // reference (w x h) and its translated sample (cx + dx, cy + dy) inside the
 // third view (w3 x h3) for bilinear sampling.
@@ -493,57 +504,108 @@ uint64_t NeighboursInside(int x, int y, int w, int h, double cx, double cy, int 
   return valid;
 }
 
-// The census comparison of translated windows, with the search: a pixel
-// marked in `centres` is accurate when, for some delta in `deltas` (tried in
-// order), the third view's window around the point its disparity + delta
-// predicts (rounded to 1/8 px) matches the reference's window; its value is
-// the best over the deltas tried. A neighbour takes part when it lies inside
-// both images. In collinear views (`phases`; the point stays on the pixel's
-// row) the third view's words are looked up; otherwise the window is sampled
-// bilinearly, which gives the same words.
-Comparisons SearchTranslatedWindows(const std::vector<cv::Mat>& thr, const CensusWords& ref_words,
-                                    const RowPhaseCensus* phases, const cv::Mat& disparity,
-                                    const TripletGeometry& g, const std::vector<double>& deltas,
-                                    const PredictionErrorOptions& o, const cv::Mat& centres) {
-  const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows,
-            r = o.window / 2, nc = static_cast<int>(thr.size());
-  const float e = static_cast<float>(o.census_deadband);
-  const size_t per_channel = ref_words.size() / nc;  // 1, or 2 with a dead band
-  const int neighbours = o.window * o.window - 1;
-  const uint64_t all = neighbours == 64 ? ~uint64_t{0} : (uint64_t{1} << neighbours) - 1;
-  const double max_differ = o.census_max_fraction;
-  Comparisons out;
-  out.value = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
-  out.accurate = cv::Mat::zeros(h, w, CV_8U);
-  out.incomplete = cv::Mat::zeros(h, w, CV_8U);
-  const ThirdProjector project(g);
-  const std::optional<double> k = g.CollinearFactor();
+// The search of one pixel over translated windows: it is accurate when, for
+// some delta in `deltas` (tried in order), the third view's window around the
+// point its disparity + delta predicts (rounded to 1/8 px) matches the
+// reference's window; its value is the best over the deltas tried. A
+// neighbour takes part when it lies inside both images. In collinear views
+// (`phases`; the point stays on the pixel's row) the third view's words are
+// looked up; otherwise the window is sampled bilinearly, which gives the same
+// words.
+class TranslatedWindowSearch {
+ public:
+  TranslatedWindowSearch(const std::vector<cv::Mat>& thr, const CensusWords& ref_words,
+                         const RowPhaseCensus* phases, const TripletGeometry& g,
+                         const PredictionErrorOptions& o, int w, int h)
+      : thr_(thr),
+        ref_words_(ref_words),
+        phases_(phases),
+        project_(g),
+        k_(g.CollinearFactor().value_or(0)),
+        w_(w),
+        h_(h),
+        w3_(thr[0].cols),
+        h3_(thr[0].rows),
+        r_(o.window / 2),
+        nc_(static_cast<int>(thr.size())),
+        per_channel_(ref_words.size() / thr.size()),
+        e_(static_cast<float>(o.census_deadband)),
+        max_differ_(o.census_max_fraction) {
+    const int neighbours = o.window * o.window - 1;
+    all_ = neighbours == 64 ? ~uint64_t{0} : (uint64_t{1} << neighbours) - 1;
+    deltas_ = {0.0};
+    for (const double delta : SearchOffsets(o.search_radius)) deltas_.push_back(delta);
+  }
+
+  struct Verdict {
+    double best = std::numeric_limits<double>::infinity();  // infinite: no window defined
+    bool accurate = false;
+  };
+
+  // Pixel (x, y) with finite disparity d.
+  [[gnu::always_inline]] Verdict operator()(int x, int y, float d) const {
+    Verdict v;
+    const size_t i = static_cast<size_t>(y) * w_ + x;
+    for (const double delta : deltas_) {
+      const float dd = static_cast<float>(d + delta);
+      double frac;
+      if (phases_) {
+        // ThirdProjector for collinear views, inlined: the point stays on
+        // row y, at x - k d, here in eighths of a pixel.
+        if (!(dd >= 0) || y >= h3_) continue;
+        const double eighths = std::floor((x - k_ * dd) * 8 + 0.5);
+        if (!(eighths >= 0 && eighths <= 8.0 * (w3_ - 1))) continue;
+        const int m = static_cast<int>(eighths);
+        frac = Lookup(x, y, i, m >> 3, m & 7);
+      } else {
+        const ThirdPoint p = project_(x, y, dd);
+        if (!p.valid) continue;
+        const double cx = ToEighth(p.x), cy = ToEighth(p.y);
+        if (!InsideForBilinear(cx, cy, w3_, h3_)) continue;
+        frac = Sample(x, y, i, cx, cy);
+      }
+      v.best = std::min(v.best, frac);
+      if (frac <= max_differ_) {
+        v.accurate = true;
+        break;
+      }
+    }
+    return v;
+  }
+
+ private:
+  // Rounded half up in both paths, so that they agree on every tie.
+  static double ToEighth(double v) { return std::floor(v * 8 + 0.5) / 8; }
+
   // The fraction of differing bits of pixel (x, y) for the third view's
   // window centred on column col + phase/8 of row y (its words looked up).
-  auto lookup = [&](int x, int y, size_t i, int col, int phase) {
-    const bool interior = x >= r && x + r < w && y >= r && y + r < h && col >= r &&
-                          col + r + (phase > 0) <= w3 - 1 && y + r < h3;
+  double Lookup(int x, int y, size_t i, int col, int phase) const {
+    const int r = r_;
+    const bool interior = x >= r && x + r < w_ && y >= r && y + r < h_ && col >= r &&
+                          col + r + (phase > 0) <= w3_ - 1 && y + r < h3_;
     const uint64_t valid =
-        interior ? all
-                 : NeighboursInside(x, y, w, h, col + phase / double(RowPhaseCensus::kPhases), y,
-                                    w3, h3, r);
+        interior ? all_
+                 : NeighboursInside(x, y, w_, h_, col + phase / double(RowPhaseCensus::kPhases), y,
+                                    w3_, h3_, r);
     int differ = 0;
-    for (int ch = 0; ch < nc; ++ch) {
-      const size_t plane = ch * per_channel;
-      uint64_t diff = phases->Word(plane, phase, col, y) ^ ref_words[plane][i];
-      if (per_channel == 2)
-        diff |= phases->Word(plane + 1, phase, col, y) ^ ref_words[plane + 1][i];
+    for (int ch = 0; ch < nc_; ++ch) {
+      const size_t plane = ch * per_channel_;
+      uint64_t diff = phases_->Word(plane, phase, col, y) ^ ref_words_[plane][i];
+      if (per_channel_ == 2)
+        diff |= phases_->Word(plane + 1, phase, col, y) ^ ref_words_[plane + 1][i];
       differ += std::popcount(diff & valid);
     }
-    const int bits = nc * std::popcount(valid);
+    const int bits = nc_ * std::popcount(valid);
     return bits ? double(differ) / bits : 0.0;
-  };
+  }
+
   // The same for the window centred at (cx, cy), sampled bilinearly.
-  auto sample = [&](int x, int y, size_t i, double cx, double cy) {
-    const uint64_t valid = NeighboursInside(x, y, w, h, cx, cy, w3, h3, r);
+  double Sample(int x, int y, size_t i, double cx, double cy) const {
+    const int r = r_;
+    const uint64_t valid = NeighboursInside(x, y, w_, h_, cx, cy, w3_, h3_, r);
     int differ = 0;
-    for (int ch = 0; ch < nc; ++ch) {
-      const float centre = Bilinear(thr[ch], cx, cy);
+    for (int ch = 0; ch < nc_; ++ch) {
+      const float centre = Bilinear(thr_[ch], cx, cy);
       uint64_t darker = 0, brighter = 0;
       int j = 0;
       for (int dy = -r; dy <= r; ++dy)
@@ -551,20 +613,41 @@ Comparisons SearchTranslatedWindows(const std::vector<cv::Mat>& thr, const Censu
           if (dx == 0 && dy == 0) continue;
           const int shift = j++;
           if (!((valid >> shift) & 1)) continue;
-          const float q = Bilinear(thr[ch], cx + dx, cy + dy);
-          darker |= uint64_t{q < centre - e} << shift;
-          brighter |= uint64_t{e > 0 && q > centre + e} << shift;
+          const float q = Bilinear(thr_[ch], cx + dx, cy + dy);
+          darker |= uint64_t{q < centre - e_} << shift;
+          brighter |= uint64_t{e_ > 0 && q > centre + e_} << shift;
         }
-      const size_t plane = ch * per_channel;
-      uint64_t diff = darker ^ ref_words[plane][i];
-      if (per_channel == 2) diff |= brighter ^ ref_words[plane + 1][i];
+      const size_t plane = ch * per_channel_;
+      uint64_t diff = darker ^ ref_words_[plane][i];
+      if (per_channel_ == 2) diff |= brighter ^ ref_words_[plane + 1][i];
       differ += std::popcount(diff & valid);
     }
-    const int bits = nc * std::popcount(valid);
+    const int bits = nc_ * std::popcount(valid);
     return bits ? double(differ) / bits : 0.0;
-  };
-  // Rounded half up in both paths, so that they agree on every tie.
-  auto to_eighth = [](double v) { return std::floor(v * 8 + 0.5) / 8; };
+  }
+
+  const std::vector<cv::Mat>& thr_;
+  const CensusWords& ref_words_;
+  const RowPhaseCensus* phases_;
+  ThirdProjector project_;
+  double k_;
+  int w_, h_, w3_, h3_, r_, nc_;
+  size_t per_channel_;
+  float e_;
+  double max_differ_;
+  uint64_t all_;
+  std::vector<double> deltas_;
+};
+
+// The search at every pixel marked in `centres` (value: the best fraction,
+// NaN where no window was defined).
+Comparisons SearchTranslatedWindows(const TranslatedWindowSearch& search,
+                                    const cv::Mat& disparity, const cv::Mat& centres) {
+  const int w = disparity.cols, h = disparity.rows;
+  Comparisons out;
+  out.value = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
+  out.accurate = cv::Mat::zeros(h, w, CV_8U);
+  out.incomplete = cv::Mat::zeros(h, w, CV_8U);
   ParallelFor(0, h, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     const float* d = disparity.ptr<float>(y);
@@ -573,36 +656,111 @@ Comparisons SearchTranslatedWindows(const std::vector<cv::Mat>& thr, const Censu
     uchar* accurate = out.accurate.ptr<uchar>(y);
     for (int x = 0; x < w; ++x) {
       if (!c[x] || !std::isfinite(d[x])) continue;
-      const size_t i = static_cast<size_t>(y) * w + x;
-      double best = std::numeric_limits<double>::infinity();
-      for (const double delta : deltas) {
-        const float dd = static_cast<float>(d[x] + delta);
-        double frac;
-        if (phases) {
-          // ThirdProjector for collinear views, inlined: the point stays on
-          // row y, at x - k d, here in eighths of a pixel.
-          if (!(dd >= 0) || y >= h3) continue;
-          const double eighths = std::floor((x - *k * dd) * 8 + 0.5);
-          if (!(eighths >= 0 && eighths <= 8.0 * (w3 - 1))) continue;
-          const int m = static_cast<int>(eighths);
-          frac = lookup(x, y, i, m >> 3, m & 7);
-        } else {
-          const ThirdPoint p = project(x, y, dd);
-          if (!p.valid) continue;
-          const double cx = to_eighth(p.x), cy = to_eighth(p.y);
-          if (!InsideForBilinear(cx, cy, w3, h3)) continue;
-          frac = sample(x, y, i, cx, cy);
-        }
-        best = std::min(best, frac);
-        if (frac <= max_differ) {
-          accurate[x] = 255;
-          break;
-        }
-      }
-      if (std::isfinite(best)) value[x] = static_cast<float>(best);
+      const auto v = search(x, y, d[x]);
+      if (v.accurate) accurate[x] = 255;
+      if (std::isfinite(v.best)) value[x] = static_cast<float>(v.best);
     }
   });
   return out;
+}
+
+cv::Mat Merge(const std::vector<cv::Mat>& ch) {
+  cv::Mat m;
+  cv::merge(ch, m);
+  return m;
+}
+
+// Translated windows in collinear views, all in one pass over the counted
+// pixels: the offset-0 sample (for the RMS and the synthesized view), the
+// search and the counts. The same verdicts and counts as the general path
+// (warp, SearchTranslatedWindows, tally); the sums are taken per row and added
+// in row order, so they are the same for any number of threads.
+PredictionErrorResult ScoreTranslatedCollinear(const TranslatedWindowSearch& search,
+                                               const std::vector<cv::Mat>& ref,
+                                               const std::vector<cv::Mat>& thr, double k,
+                                               const cv::Mat& counted, const cv::Mat& disparity,
+                                               bool keep_images) {
+  const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows,
+            nc = static_cast<int>(ref.size());
+  struct RowSums {
+    int64_t counted = 0, accurate = 0, invalid = 0, outside = 0, defined = 0, with_value = 0;
+    double sum_sq = 0, sum_value = 0;
+  };
+  std::vector<RowSums> rows(h);
+  PredictionErrorResult res;
+  std::vector<cv::Mat> pred;
+  if (keep_images) {
+    for (int c = 0; c < nc; ++c) pred.emplace_back(h, w, CV_32F, cv::Scalar(kNaN));
+    res.error = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
+    res.accurate_mask = cv::Mat::zeros(h, w, CV_8U);
+    res.counted_mask = counted.clone();
+  }
+  ParallelFor(0, h, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    const float* d = disparity.ptr<float>(y);
+    const uchar* is_counted = counted.ptr<uchar>(y);
+    RowSums& sums = rows[y];
+    for (int x = 0; x < w; ++x) {
+      if (!is_counted[x] && !keep_images) continue;
+      // The offset-0 sample as WarpThirdIntoReference takes it.
+      const float dv = d[x];
+      bool defined = false;
+      if (std::isfinite(dv)) {
+        const float dd = static_cast<float>(dv + 0.0);
+        const double px = x - k * dd;
+        defined = dd >= 0 && InsideForBilinear(px, y, w3, h3);
+        if (defined && keep_images)
+          for (int c = 0; c < nc; ++c) pred[c].ptr<float>(y)[x] = Bilinear(thr[c], px, y);
+        if (defined && is_counted[x]) {
+          double sq = 0;
+          for (int c = 0; c < nc; ++c) {
+            const double e = Bilinear(thr[c], px, y) - ref[c].ptr<float>(y)[x];
+            sq += e * e;
+          }
+          sums.sum_sq += sq / nc;
+        }
+      }
+      if (!is_counted[x]) continue;
+      ++sums.counted;
+      if (!std::isfinite(dv)) {
+        ++sums.invalid;
+        continue;
+      }
+      const auto v = search(x, y, dv);
+      sums.accurate += v.accurate;
+      if (keep_images) {
+        if (v.accurate) res.accurate_mask.ptr<uchar>(y)[x] = 255;
+        if (std::isfinite(v.best)) res.error.ptr<float>(y)[x] = static_cast<float>(v.best);
+      }
+      if (!defined) {
+        ++sums.outside;
+        continue;
+      }
+      ++sums.defined;
+      if (std::isfinite(v.best)) {
+        sums.sum_value += static_cast<float>(v.best);
+        ++sums.with_value;
+      }
+    }
+  });
+  double sum_sq = 0, sum_value = 0;
+  int64_t n_defined = 0, n_value = 0;
+  for (const RowSums& r : rows) {
+    res.counted += r.counted;
+    res.accurate += r.accurate;
+    res.invalid_disparity += r.invalid;
+    res.outside_third += r.outside;
+    n_defined += r.defined;
+    n_value += r.with_value;
+    sum_sq += r.sum_sq;
+    sum_value += r.sum_value;
+  }
+  res.covered_fraction = res.counted ? double(n_defined) / res.counted : 0.0;
+  res.accurate_percent = res.counted ? 100.0 * res.accurate / res.counted : 0.0;
+  res.mean_error = n_value ? sum_value / n_value : 0.0;
+  res.rms_error = n_defined ? std::sqrt(sum_sq / n_defined) : 0.0;
+  if (keep_images) res.synthesized = Merge(pred);
+  return res;
 }
 
 // Where each reference pixel's third-view sample lies for its disparity plus
@@ -659,17 +817,6 @@ InverseWarp WarpThirdIntoReference(const std::vector<cv::Mat>& thr, const cv::Ma
   return out;
 }
 
-// The nonzero offsets of the search within +-radius, at most kSearchStep apart.
-std::vector<double> SearchOffsets(double radius) {
-  std::vector<double> out;
-  const int n = static_cast<int>(std::ceil(radius / kSearchStep - 1e-9));
-  for (int j = 1; j <= n; ++j) {
-    out.push_back(radius * j / n);
-    out.push_back(-radius * j / n);
-  }
-  return out;
-}
-
 // Pixels where the reference, displaced by `error` disparity px along the third
 // view's epipolar direction (either way), fails the comparison with itself: a
 // map wrong by that much would be caught there. The direction is the motion of
@@ -710,11 +857,6 @@ cv::Mat BorderMask(int w, int h, int border) {
   return m;
 }
 
-cv::Mat Merge(const std::vector<cv::Mat>& ch) {
-  cv::Mat m;
-  cv::merge(ch, m);
-  return m;
-}
 
 void CheckFrame(const cv::Mat& reference, const cv::Mat& third, const TripletGeometry& g,
                 const PredictionErrorOptions& o) {
@@ -966,6 +1108,15 @@ PredictionErrorResult PredictionErrorFrame::Score(const cv::Mat& disparity) cons
   const std::vector<cv::Mat>* target = nullptr;
   cv::Mat defined, counted, why_undefined;  // why: 1 invalid disparity, 2 outside third
 
+  // Translated windows in collinear views take one fused pass.
+  if (TranslatedWindows(o) && !s.third_phases.empty() && o.pixel_set != PixelSet::kVisibleThird) {
+    const TranslatedWindowSearch search(thr, s.ref_words, &s.third_phases, g, o, disparity.cols,
+                                        disparity.rows);
+    res = ScoreTranslatedCollinear(search, ref, thr, *g.CollinearFactor(), s.counted, disparity,
+                                   o.keep_images);
+    res.uninformative = s.uninformative;
+    return res;
+  }
   if (o.variant == WarpVariant::kInverse) {
     std::optional<Rendering> zbuf;
     if (o.pixel_set == PixelSet::kVisibleThird)
@@ -1006,10 +1157,10 @@ PredictionErrorResult PredictionErrorFrame::Score(const cv::Mat& disparity) cons
   // The search: a counted pixel is accurate when some disparity within
   // +-search_radius of its own predicts it.
   if (TranslatedWindows(o)) {
-    std::vector<double> deltas = {0.0};
-    for (const double delta : SearchOffsets(o.search_radius)) deltas.push_back(delta);
     const RowPhaseCensus* phases = s.third_phases.empty() ? nullptr : &s.third_phases;
-    cmp = SearchTranslatedWindows(thr, target_words, phases, disparity, g, deltas, o, counted);
+    const TranslatedWindowSearch search(thr, target_words, phases, g, o, disparity.cols,
+                                        disparity.rows);
+    cmp = SearchTranslatedWindows(search, disparity, counted);
   } else {
     cmp = Compare(pred, *target, defined, o, target_words);
   }

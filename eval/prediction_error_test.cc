@@ -495,6 +495,7 @@ TEST(PredictionError, TranslatedWindowLookupsAgreeWithSampling) {
   cv::RNG rng(11);
   cv::Mat disp(h, w, CV_32F);
   rng.fill(disp, cv::RNG::UNIFORM, d - 3, d + 3);  // right and wrong, at any sub-pixel
+  disp(cv::Rect(40, 20, 6, 5)).setTo(kNaN);
   for (const double k : {2.0, -0.5}) {
     const cv::Mat ref = RenderReference(w, h), third = RenderCollinearThird(w, h, k, d);
     const auto collinear = TripletGeometry::Collinear(TestCamera(w, h), k);
@@ -516,6 +517,15 @@ TEST(PredictionError, TranslatedWindowLookupsAgreeWithSampling) {
       EXPECT_LT(a.accurate, a.counted * 9 / 10) << "k " << k;
       EXPECT_EQ(cv::countNonZero(a.accurate_mask != b.accurate_mask), 0)
           << "k " << k << ", dead band " << band;
+      // Collinear views take one fused pass; its counts are the general path's.
+      EXPECT_EQ(a.accurate, b.accurate);
+      EXPECT_EQ(a.invalid_disparity, b.invalid_disparity);
+      EXPECT_EQ(a.invalid_disparity, 30);
+      EXPECT_EQ(a.outside_third, b.outside_third);
+      EXPECT_NEAR(a.rms_error, b.rms_error, 1e-3);
+      EXPECT_NEAR(a.mean_error, b.mean_error, 1e-9);
+      EXPECT_NEAR(a.covered_fraction, b.covered_fraction, 1e-12);
+      EXPECT_EQ(cv::countNonZero(a.counted_mask != b.counted_mask), 0);
     }
   }
 }

@@ -112,15 +112,14 @@ void Run(const ValidateArgs& a) {
     const EvaluationMasks masks = MakeEvaluationMasks(gt, left);
     GroundTruthOptions go;
     go.fill_holes = FillHolesForGroundTruth(scored);
+    const PredictionErrorFrame prepared(left, third, geometry, options);  // shared by the maps
     for (const std::string& name : maps.Keys()) {
       const std::string path = resolve(maps.GetString(name));
       const cv::Mat d = ReadDisparity(path, disparity_scale);
       if (d.size() != left.size())
         throw InputError("disparity map differs in size from the left image",
                          InputLocation{path, 0, "", id});
-      const double pe =
-          ComputePredictionError(left, third, MapForPredictionError(d, scored), geometry, options)
-              .accurate_percent;
+      const double pe = prepared.Score(MapForPredictionError(d, scored)).accurate_percent;
       const double bad = ScoreAgainstGroundTruth(d, gt.disparity_left, masks, go).bad1_nonocc();
       entries.push_back({id, name, pe, bad});
       pe_by_entry[name][id] = pe;
