@@ -30,19 +30,41 @@
 
 namespace thirdeye {
 
-// Bounds of a number parameter, inclusive. With step > 0 (integers only) the
-// accepted values are min, min + step, ... up to max: {1, 101, 2} = odd sides.
+// Bounds of a number parameter, inclusive unless min_open/max_open. With
+// step > 0 (integers only) the accepted values are min, min + step, ... up
+// to max: {1, 101, 2} = odd sides.
 struct Range {
   double min = -1e300;
   double max = 1e300;
   int64_t step = 0;
+  bool min_open = false;
+  bool max_open = false;
+
+  static constexpr Range AtLeast(double min) { return {min, 1e300}; }
+  static constexpr Range Above(double min) { return {min, 1e300, 0, true, false}; }
+  static constexpr Range Open(double min, double max) { return {min, max, 0, true, true}; }
+  // [min, max)
+  static constexpr Range HalfOpen(double min, double max) { return {min, max, 0, false, true}; }
 };
+
+// The names of an enum's values, in the order a choice lists them: the one
+// name table of a choice option, for its ParamTable entry and for printing.
+template <class E>
+using NameTable = std::vector<std::pair<E, std::string>>;
+
+// The name of `value` ("" for a value the table does not name).
+template <class E>
+std::string NameOf(const NameTable<E>& names, E value) {
+  for (const auto& [v, text] : names)
+    if (v == value) return text;
+  return "";
+}
 
 template <class Options>
 class ParamTable {
  public:
   ParamTable& Add(int Options::*member, std::string name, Range range, std::string doc) {
-    ParamSpec spec = ParamSpec::Int(std::move(name), 0, std::move(doc), range.min, range.max);
+    ParamSpec spec = WithRange(ParamSpec::Int(std::move(name), 0, std::move(doc)), range);
     spec.step = range.step;
     return Push(
         std::move(spec), [member](const Options& o) { return ParamValue(int64_t{o.*member}); },
@@ -52,9 +74,18 @@ class ParamTable {
   }
   ParamTable& Add(double Options::*member, std::string name, Range range, std::string doc) {
     return Push(
-        ParamSpec::Double(std::move(name), 0.0, std::move(doc), range.min, range.max),
+        WithRange(ParamSpec::Double(std::move(name), 0.0, std::move(doc)), range),
         [member](const Options& o) { return ParamValue(o.*member); },
         [member](Options& o, const ParamValue& v) { o.*member = std::get<double>(v); });
+  }
+  // A float member is read and listed as a double and stored rounded to float.
+  ParamTable& Add(float Options::*member, std::string name, Range range, std::string doc) {
+    return Push(
+        WithRange(ParamSpec::Double(std::move(name), 0.0, std::move(doc)), range),
+        [member](const Options& o) { return ParamValue(double{o.*member}); },
+        [member](Options& o, const ParamValue& v) {
+          o.*member = static_cast<float>(std::get<double>(v));
+        });
   }
   ParamTable& Add(bool Options::*member, std::string name, std::string doc) {
     return Push(
@@ -72,8 +103,7 @@ class ParamTable {
   // A choice held as an enum: `names` gives every value's name, in the order
   // the choices are listed.
   template <class E>
-  ParamTable& Add(E Options::*member, std::string name,
-                  std::vector<std::pair<E, std::string>> names, std::string doc) {
+  ParamTable& Add(E Options::*member, std::string name, NameTable<E> names, std::string doc) {
     std::vector<std::string> choices;
     for (const auto& n : names) choices.push_back(n.second);
     return Push(
@@ -92,6 +122,12 @@ class ParamTable {
   // keys) while at its default: ParamSpec::OmittedAtDefault.
   ParamTable& OmittedAtDefault() {
     entries_.back().spec.OmittedAtDefault();
+    return *this;
+  }
+  // The entry added last was called `old_name` before: ParamSpec::old_name
+  // (still read, with a warning; job keys keep the old spelling).
+  ParamTable& RenamedFrom(std::string old_name) {
+    entries_.back().spec.old_name = std::move(old_name);
     return *this;
   }
   // Every entry of `inner`, for a member struct shared by several options.
@@ -158,6 +194,7 @@ class ParamTable {
         s = ParamSpec::Choice(s.name, "preset", {"preset", "true", "false"}, s.description);
       } else {
         s.min = -1;
+        s.min_open = false;
         s.step = 0;
         s.description += " (-1 = preset)";
         s.default_value =
@@ -199,6 +236,13 @@ class ParamTable {
                    std::function<void(Options&, const ParamValue&)> set) {
     entries_.push_back({std::move(spec), std::move(get), std::move(set)});
     return *this;
+  }
+  static ParamSpec WithRange(ParamSpec spec, const Range& range) {
+    spec.min = range.min;
+    spec.max = range.max;
+    spec.min_open = range.min_open;
+    spec.max_open = range.max_open;
+    return spec;
   }
   static bool Contains(const std::vector<std::string>& names, const std::string& name) {
     for (const auto& n : names)

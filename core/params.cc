@@ -7,23 +7,41 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/log.h"
 
 namespace thirdeye {
 
+namespace {
+
+ParamSpec Spec(std::string name, ParamSpec::Type type, ParamValue def, std::string desc, double min,
+               double max) {
+  ParamSpec s;
+  s.name = std::move(name);
+  s.type = type;
+  s.default_value = std::move(def);
+  s.description = std::move(desc);
+  s.min = min;
+  s.max = max;
+  return s;
+}
+
+}  // namespace
+
 ParamSpec ParamSpec::Int(std::string name, int64_t def, std::string desc, double min, double max) {
-  return {std::move(name), Type::kInt, def, std::move(desc), min, max, {}, 0};
+  return Spec(std::move(name), Type::kInt, def, std::move(desc), min, max);
 }
 ParamSpec ParamSpec::Double(std::string name, double def, std::string desc, double min,
                             double max) {
-  return {std::move(name), Type::kDouble, def, std::move(desc), min, max, {}, 0};
+  return Spec(std::move(name), Type::kDouble, def, std::move(desc), min, max);
 }
 ParamSpec ParamSpec::Bool(std::string name, bool def, std::string desc) {
-  return {std::move(name), Type::kBool, def, std::move(desc), 0, 1, {}, 0};
+  return Spec(std::move(name), Type::kBool, def, std::move(desc), 0, 1);
 }
 ParamSpec ParamSpec::Choice(std::string name, std::string def, std::vector<std::string> choices,
                             std::string desc) {
-  return {
-      std::move(name), Type::kString, std::move(def), std::move(desc), 0, 0, std::move(choices), 0};
+  ParamSpec s = Spec(std::move(name), Type::kString, std::move(def), std::move(desc), 0, 0);
+  s.choices = std::move(choices);
+  return s;
 }
 
 namespace {
@@ -74,6 +92,12 @@ ParamSet::ParamSet(const std::vector<ParamSpec>& specs) : specs_(specs) {
 const ParamSpec& ParamSet::SpecOf(const std::string& key, const std::string& owner) const {
   for (const auto& s : specs_)
     if (s.name == key) return s;
+  for (const auto& s : specs_)
+    if (!s.old_name.empty() && s.old_name == key) {
+      spdlog::warn("parameter '{}'{} is now spelled '{}'; the old name is still read", key,
+                   owner.empty() ? "" : " of " + owner, s.name);
+      return s;
+    }
   std::string list;
   std::vector<std::string> names;
   for (const auto& s : specs_) {
@@ -84,6 +108,13 @@ const ParamSpec& ParamSet::SpecOf(const std::string& key, const std::string& own
                        DidYouMean(key, names) + " (accepted: " + (list.empty() ? "none" : list) +
                        ")",
                    InputLocation{"", 0, key, ""});
+}
+
+std::string RangeText(const ParamSpec& spec, int digits) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << (spec.min_open ? "(" : "[") << spec.min << ", " << spec.max << (spec.max_open ? ")" : "]");
+  return s.str();
 }
 
 std::string CheckParamValue(const ParamSpec& spec, const ParamValue& value) {
@@ -103,10 +134,9 @@ std::string CheckParamValue(const ParamSpec& spec, const ParamValue& value) {
                        ? static_cast<double>(std::get<int64_t>(value))
                        : std::get<double>(value);
   std::ostringstream msg;
-  if (!(v >= spec.min && v <= spec.max)) {
-    msg << named << " is out of range [" << spec.min << ", " << spec.max << "]";
-    return msg.str();
-  }
+  const bool above_min = spec.min_open ? v > spec.min : v >= spec.min;
+  const bool below_max = spec.max_open ? v < spec.max : v <= spec.max;
+  if (!(above_min && below_max)) return named + " is out of range " + RangeText(spec);
   if (spec.step > 0 && std::holds_alternative<int64_t>(value)) {
     const auto lo = static_cast<int64_t>(spec.min);
     if ((std::get<int64_t>(value) - lo) % spec.step == 0) return "";
@@ -154,7 +184,7 @@ void ParamSet::Set(const std::string& key, const std::string& text, const std::s
   }
   if (const std::string why = CheckParamValue(spec, value); !why.empty())
     throw InputError((owner.empty() ? "" : owner + ": ") + why, where);
-  values_[key] = std::move(value);
+  values_[spec.name] = std::move(value);
 }
 
 bool ParamSet::GetBool(const std::string& key) const { return std::get<bool>(values_.at(key)); }
@@ -175,7 +205,8 @@ std::string ParamSet::ToString() const {
   for (const auto& s : specs_) {
     const ParamValue& v = values_.at(s.name);
     if (s.omitted_at_default && v == s.default_value) continue;
-    out += (out.empty() ? "" : " ") + s.name + "=" + ParamValueToString(v);
+    const std::string& key_name = s.old_name.empty() ? s.name : s.old_name;
+    out += (out.empty() ? "" : " ") + key_name + "=" + ParamValueToString(v);
   }
   return out;
 }

@@ -18,9 +18,10 @@ struct ParamSpec {
   Type type = Type::kInt;
   ParamValue default_value;
   std::string description;
-  double min = -1e300, max = 1e300;  // inclusive, for numbers
-  std::vector<std::string> choices;  // allowed strings, if not empty
-  int64_t step = 0;                  // ints: > 0 accepts only min, min + step, ...
+  double min = -1e300, max = 1e300;         // for numbers; inclusive unless min_open/max_open
+  std::vector<std::string> choices;         // allowed strings, if not empty
+  int64_t step = 0;                         // ints: > 0 accepts only min, min + step, ...
+  bool min_open = false, max_open = false;  // (min, ...) or (..., max): "must be > 0"
   // A parameter added after runs were recorded, whose default keeps the old
   // behaviour: ParamSet::ToString leaves it out while it is at its default,
   // so the job keys of those runs stay valid and they resume.
@@ -29,6 +30,10 @@ struct ParamSpec {
     omitted_at_default = true;
     return *this;
   }
+  // The name a renamed parameter had: ParamSet::Set still accepts it, with a
+  // warning naming both, and ParamSet::ToString keeps writing it, so the job
+  // keys of runs recorded under the old name stay valid and they resume.
+  std::string old_name;
 
   static ParamSpec Int(std::string name, int64_t def, std::string desc, double min = -1e300,
                        double max = 1e300);
@@ -40,6 +45,10 @@ struct ParamSpec {
 };
 
 std::string ParamValueToString(const ParamValue& v);
+
+// A number spec's accepted interval, "[0, 0.5)", its bounds printed with
+// `digits` significant digits.
+std::string RangeText(const ParamSpec& spec, int digits = 6);
 
 // "" when `value` is within the spec's range, step and choices; else a
 // message naming the parameter and the value ("window=102 is out of range

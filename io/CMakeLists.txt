@@ -7,13 +7,13 @@ set_target_properties(thirdeye_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_
 
 thirdeye_add_library(io
   SOURCES image_io.cc middlebury.cc native_codecs.cc oiio_loader.cc rig_io.cc synthetic.cc
-          triplet.cc visualize.cc yaml_config.cc
+          param_config.cc triplet.cc visualize.cc yaml_config.cc
   DEPS thirdeye_core yaml-cpp
   PRIVATE_DEPS PNG::PNG ${CMAKE_DL_LIBS})
 add_dependencies(thirdeye_io thirdeye_oiio)
 install(TARGETS thirdeye_oiio LIBRARY DESTINATION lib)
 
 thirdeye_add_test(io_test
-  SOURCES image_io_test.cc rig_io_test.cc yaml_config_test.cc triplet_test.cc middlebury_test.cc
-          synthetic_test.cc
+  SOURCES image_io_test.cc param_config_test.cc rig_io_test.cc yaml_config_test.cc triplet_test.cc
+          middlebury_test.cc synthetic_test.cc
   DEPS thirdeye_io)

@@ -30,9 +30,7 @@ std::string Range(const ParamSpec& s) {
     return out;
   }
   if (s.type == ParamSpec::Type::kBool) return "true|false";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "[%.10g, %.10g]", s.min, s.max);
-  return buf;
+  return RangeText(s, 10);
 }
 
 }  // namespace

@@ -1,0 +1,102 @@
+#include "io/param_config.h"
+
+#include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+
+#include <sstream>
+
+#include "core/log.h"
+
+namespace thirdeye {
+namespace {
+
+struct Lamp {
+  int count = 3;
+  double level = 0.5;
+  float lag = 0.25f;
+  bool on = true;
+};
+
+const ParamTable<Lamp>& LampParams() {
+  static const auto table = ParamTable<Lamp>()
+                                .Add(&Lamp::count, "count", {1, 9, 2}, "odd count")
+                                .Add(&Lamp::level, "level", Range::HalfOpen(0, 1), "in [0, 1)")
+                                .Add(&Lamp::lag, "phase_lag", Range::Above(0), "> 0")
+                                .RenamedFrom("lag")
+                                .Add(&Lamp::on, "on", "switched on");
+  return table;
+}
+
+std::string ErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The warnings spdlog prints while the object lives.
+class CapturedLog {
+ public:
+  CapturedLog() : sink_(std::make_shared<spdlog::sinks::ostream_sink_mt>(text_)) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~CapturedLog() { spdlog::default_logger()->sinks().pop_back(); }
+  std::string text() const { return text_.str(); }
+
+ private:
+  std::ostringstream text_;
+  std::shared_ptr<spdlog::sinks::ostream_sink_mt> sink_;
+};
+
+TEST(ReadParams, ReadsTheKeysPresentAndKeepsTheOthers) {
+  const ConfigMap m = ConfigMap::LoadString("count: 5\nphase_lag: 0.125\nother: 1\n", "l.yaml");
+  Lamp lamp;
+  ReadParams(m, LampParams(), &lamp);
+  EXPECT_EQ(lamp.count, 5);
+  EXPECT_EQ(lamp.level, 0.5);
+  EXPECT_EQ(lamp.lag, 0.125f);
+  EXPECT_TRUE(lamp.on);
+  // Keys outside the table stay unknown keys of the mapping.
+  EXPECT_NE(ErrorOf([&] { m.RejectUnknownKeys(); }).find("other"), std::string::npos);
+}
+
+TEST(ReadParams, ABadValueNamesFileKeyAndValue) {
+  Lamp lamp;
+  auto error = [&](const std::string& text) {
+    return ErrorOf([&] { ReadParams(ConfigMap::LoadString(text, "l.yaml"), LampParams(), &lamp); });
+  };
+  EXPECT_EQ(error("count: 4\n"), "l.yaml:1: key 'count': count=4 is not one of 1, 3, ..., 9");
+  EXPECT_EQ(error("level: 1\n"), "l.yaml:1: key 'level': level=1 is out of range [0, 1)");
+  EXPECT_EQ(error("phase_lag: 0\n"),
+            "l.yaml:1: key 'phase_lag': phase_lag=0 is out of range (0, 1e+300]");
+  EXPECT_NE(error("on: maybe\n").find("key 'on'"), std::string::npos);
+}
+
+TEST(ReadParams, AnOldNameIsReadWithAWarningNamingBoth) {
+  const CapturedLog log;
+  const ConfigMap m = ConfigMap::LoadString("lag: 0.5\n", "l.yaml");
+  Lamp lamp;
+  ReadParams(m, LampParams(), &lamp);
+  EXPECT_EQ(lamp.lag, 0.5f);
+  EXPECT_NO_THROW(m.RejectUnknownKeys());
+  EXPECT_NE(log.text().find("l.yaml:1: key 'lag': now spelled 'phase_lag' (the old key 'lag'"),
+            std::string::npos)
+      << log.text();
+}
+
+TEST(ParamSet, AnOldNameIsSetWithAWarningAndKeepsItsSpellingInKeys) {
+  const CapturedLog log;
+  ParamSet p(LampParams().Specs(Lamp{}));
+  p.Set("lag", "0.75", "the lamp");
+  EXPECT_EQ(p.GetDouble("phase_lag"), 0.75);
+  EXPECT_NE(log.text().find("parameter 'lag' of the lamp is now spelled 'phase_lag'"),
+            std::string::npos)
+      << log.text();
+  // Job keys are ToString: runs recorded under the old name still match.
+  EXPECT_EQ(p.ToString(), "count=3 level=0.5 lag=0.75 on=true");
+}
+
+}  // namespace
+}  // namespace thirdeye
