@@ -111,9 +111,21 @@ const ParamSpec& ParamSet::SpecOf(const std::string& key, const std::string& own
 }
 
 std::string RangeText(const ParamSpec& spec, int digits) {
+  // +-1e300 is the unbounded side; integer bounds print as integers.
+  auto bound = [&](double v) -> std::string {
+    if (v >= 1e300) return "inf";
+    if (v <= -1e300) return "-inf";
+    std::ostringstream s;
+    s.precision(digits);
+    if (spec.type == ParamSpec::Type::kInt)
+      s << static_cast<int64_t>(v);
+    else
+      s << v;
+    return s.str();
+  };
   std::ostringstream s;
-  s.precision(digits);
-  s << (spec.min_open ? "(" : "[") << spec.min << ", " << spec.max << (spec.max_open ? ")" : "]");
+  s << (spec.min_open || spec.min <= -1e300 ? '(' : '[') << bound(spec.min) << ", "
+    << bound(spec.max) << (spec.max_open || spec.max >= 1e300 ? ')' : ']');
   return s.str();
 }
 

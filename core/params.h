@@ -46,8 +46,8 @@ struct ParamSpec {
 
 std::string ParamValueToString(const ParamValue& v);
 
-// A number spec's accepted interval, "[0, 0.5)", its bounds printed with
-// `digits` significant digits.
+// A number spec's accepted interval, "[0, 0.5)" or "(0, inf)", its bounds
+// printed with `digits` significant digits (integers in full).
 std::string RangeText(const ParamSpec& spec, int digits = 6);
 
 // "" when `value` is within the spec's range, step and choices; else a

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/error.h"
+
 namespace fs = std::filesystem;
 
 namespace thirdeye::testing {
@@ -54,6 +56,15 @@ std::string ReadFileText(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+std::string InputErrorText(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace thirdeye::testing

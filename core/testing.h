@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -19,6 +20,9 @@ std::string TempDir(const std::string& name);
 
 // The whole content of a file ("" when it cannot be read).
 std::string ReadFileText(const std::string& path);
+
+// The message of the InputError that `fn` throws ("" when it throws none).
+std::string InputErrorText(const std::function<void()>& fn);
 
 }  // namespace thirdeye::testing
 

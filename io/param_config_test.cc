@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/log.h"
+#include "core/testing.h"
 
 namespace thirdeye {
 namespace {
@@ -25,15 +26,6 @@ const ParamTable<Lamp>& LampParams() {
                                 .RenamedFrom("lag")
                                 .Add(&Lamp::on, "on", "switched on");
   return table;
-}
-
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // The warnings spdlog prints while the object lives.
@@ -59,18 +51,20 @@ TEST(ReadParams, ReadsTheKeysPresentAndKeepsTheOthers) {
   EXPECT_EQ(lamp.lag, 0.125f);
   EXPECT_TRUE(lamp.on);
   // Keys outside the table stay unknown keys of the mapping.
-  EXPECT_NE(ErrorOf([&] { m.RejectUnknownKeys(); }).find("other"), std::string::npos);
+  EXPECT_NE(testing::InputErrorText([&] { m.RejectUnknownKeys(); }).find("other"),
+            std::string::npos);
 }
 
 TEST(ReadParams, ABadValueNamesFileKeyAndValue) {
   Lamp lamp;
   auto error = [&](const std::string& text) {
-    return ErrorOf([&] { ReadParams(ConfigMap::LoadString(text, "l.yaml"), LampParams(), &lamp); });
+    return testing::InputErrorText(
+        [&] { ReadParams(ConfigMap::LoadString(text, "l.yaml"), LampParams(), &lamp); });
   };
   EXPECT_EQ(error("count: 4\n"), "l.yaml:1: key 'count': count=4 is not one of 1, 3, ..., 9");
   EXPECT_EQ(error("level: 1\n"), "l.yaml:1: key 'level': level=1 is out of range [0, 1)");
   EXPECT_EQ(error("phase_lag: 0\n"),
-            "l.yaml:1: key 'phase_lag': phase_lag=0 is out of range (0, 1e+300]");
+            "l.yaml:1: key 'phase_lag': phase_lag=0 is out of range (0, inf)");
   EXPECT_NE(error("on: maybe\n").find("key 'on'"), std::string::npos);
 }
 

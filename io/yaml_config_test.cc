@@ -4,21 +4,14 @@
 
 #include <stdexcept>
 
+#include "core/testing.h"
+
 namespace thirdeye {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(ConfigMap, SyntaxErrorNamesFileAndLine) {
   const std::string err =
-      ErrorOf([] { ConfigMap::LoadString("a: 1\nb: [1, 2\nc: 3\n", "cfg.yaml"); });
+      testing::InputErrorText([] { ConfigMap::LoadString("a: 1\nb: [1, 2\nc: 3\n", "cfg.yaml"); });
   EXPECT_NE(err.find("cfg.yaml:"), std::string::npos) << err;
   EXPECT_NE(err.find("syntax"), std::string::npos) << err;
 }
@@ -28,7 +21,7 @@ TEST(ConfigMap, UnknownKeyListsAcceptedKeys) {
   const ConfigMap m = ConfigMap::LoadString("width: 3\nrows_px: 4\n", "c.yaml");
   EXPECT_EQ(m.GetInt("width"), 3);
   EXPECT_EQ(m.GetInt("height", 9), 9);
-  const std::string err = ErrorOf([&] { m.RejectUnknownKeys(); });
+  const std::string err = testing::InputErrorText([&] { m.RejectUnknownKeys(); });
   EXPECT_NE(err.find("c.yaml:2"), std::string::npos) << err;
   EXPECT_NE(err.find("rows_px"), std::string::npos) << err;
   EXPECT_NE(err.find("height, width"), std::string::npos) << err;
@@ -39,7 +32,7 @@ TEST(ConfigMap, UnknownKeyNamesTheNearestAcceptedKey) {
   EXPECT_EQ(m.GetInt("width"), 3);
   EXPECT_EQ(m.GetInt("height", 9), 9);
   EXPECT_EQ(m.GetInt("depth", 9), 9);
-  const std::string err = ErrorOf([&] { m.RejectUnknownKeys(); });
+  const std::string err = testing::InputErrorText([&] { m.RejectUnknownKeys(); });
   EXPECT_NE(err.find("c.yaml:2: key 'hieght': unknown key (did you mean 'height'?)"),
             std::string::npos)
       << err;
@@ -48,13 +41,15 @@ TEST(ConfigMap, UnknownKeyNamesTheNearestAcceptedKey) {
 TEST(ConfigMap, DeclaredKeysAreCheckedBeforeAnyValueIsRead) {
   // The misspelled required key is reported as unknown, not as missing.
   const ConfigMap m = ConfigMap::LoadString("casez: []\nname: x\n", "e.yaml");
-  const std::string err = ErrorOf([&] { m.DeclareKeys({"cases", "name", "seed"}); });
+  const std::string err = testing::InputErrorText([&] {
+    m.DeclareKeys({"cases", "name", "seed"});
+  });
   EXPECT_NE(err.find("e.yaml:1: key 'casez': unknown key (did you mean 'cases'?)"),
             std::string::npos)
       << err;
   // A key far from every declared one gets the list instead.
   const ConfigMap far = ConfigMap::LoadString("colour: red\n", "e.yaml");
-  const std::string list = ErrorOf([&] { far.DeclareKeys({"cases", "name"}); });
+  const std::string list = testing::InputErrorText([&] { far.DeclareKeys({"cases", "name"}); });
   EXPECT_NE(list.find("accepted here: cases, name"), std::string::npos) << list;
   // Declared keys read normally; reading an undeclared one is a bug, not bad input.
   const ConfigMap ok = ConfigMap::LoadString("name: x\n", "e.yaml");
@@ -67,31 +62,33 @@ TEST(ConfigMap, DeclaredKeysAreCheckedBeforeAnyValueIsRead) {
 TEST(ConfigMap, MissingRequiredKeyNamesItsLikelyMisspellingFirst) {
   // Without declared keys: an unread key one slip from the missing one.
   const ConfigMap m = ConfigMap::LoadString("widht: 3\n", "c.yaml");
-  const std::string err = ErrorOf([&] { m.GetInt("width"); });
+  const std::string err = testing::InputErrorText([&] { m.GetInt("width"); });
   EXPECT_NE(err.find("c.yaml:1: key 'widht': unknown key (did you mean 'width'?"),
             std::string::npos)
       << err;
   // Nothing close: the plain missing-key error.
   const ConfigMap other = ConfigMap::LoadString("colour: 3\n", "c.yaml");
-  EXPECT_NE(ErrorOf([&] { other.GetInt("width"); }).find("key 'width': required key is missing"),
+  EXPECT_NE(testing::InputErrorText([&] {
+              other.GetInt("width");
+            }).find("key 'width': required key is missing"),
             std::string::npos);
 }
 
 TEST(ConfigMap, WrongTypesAndNaNsAreErrorsNamingTheKey) {
   const ConfigMap m = ConfigMap::LoadString("outer:\n  x: abc\n  y: .nan\n  v: [1, 2]\n", "f.yaml");
   const ConfigMap outer = m.GetMap("outer");
-  std::string err = ErrorOf([&] { outer.GetDouble("x"); });
+  std::string err = testing::InputErrorText([&] { outer.GetDouble("x"); });
   EXPECT_NE(err.find("outer.x"), std::string::npos) << err;
   EXPECT_NE(err.find("f.yaml:2"), std::string::npos) << err;
-  err = ErrorOf([&] { outer.GetDouble("y"); });
+  err = testing::InputErrorText([&] { outer.GetDouble("y"); });
   EXPECT_NE(err.find("finite"), std::string::npos) << err;
-  err = ErrorOf([&] { outer.GetDoubles("v", 3); });
+  err = testing::InputErrorText([&] { outer.GetDoubles("v", 3); });
   EXPECT_NE(err.find("expected 3 numbers"), std::string::npos) << err;
-  err = ErrorOf([&] { outer.GetInt("missing"); });
+  err = testing::InputErrorText([&] { outer.GetInt("missing"); });
   EXPECT_NE(err.find("outer.missing"), std::string::npos) << err;
 }
 
-// Hardening (issue 10, found by fuzz_config): an override below a scalar
+// Found by fuzz_config: an override below a scalar
 // ("rig.width" when rig is a number) escaped as yaml-cpp's exception.
 TEST(ApplyOverride, KeyBelowAScalarIsAnInputErrorNamingTheKey) {
   YAML::Node root = YAML::Load("rig: 3\nlist: [1, 2]\n");
