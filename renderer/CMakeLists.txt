@@ -6,8 +6,8 @@ endif()
 find_package(tinyobjloader QUIET)
 
 set(THIRDEYE_RENDERER_SOURCES
-  calibration_captures.cc color.cc config.cc flicker.cc ground_truth.cc integrator.cc raytracer.cc
-  raw_captures.cc render.cc scene.cc sensor.cc texture.cc validate.cc)
+  calibration_captures.cc color.cc config.cc flicker.cc ground_truth.cc integrator.cc lighting.cc
+  raytracer.cc raw_captures.cc render.cc scene.cc sensor.cc texture.cc validate.cc)
 thirdeye_add_library(renderer
   SOURCES ${THIRDEYE_RENDERER_SOURCES}
   DEPS thirdeye_core thirdeye_io embree TBB::tbb)
@@ -18,6 +18,7 @@ endif()
 
 thirdeye_add_test(renderer_test
   SOURCES flicker_test.cc color_test.cc render_test.cc config_test.cc calibration_captures_test.cc
+          lighting_test.cc params_declared_test.cc
   DEPS thirdeye_renderer)
 if(TARGET renderer_test)
   target_compile_definitions(renderer_test PRIVATE THIRDEYE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

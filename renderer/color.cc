@@ -41,26 +41,33 @@ Rgb BlackbodyRgb(double kelvin) {
   return out / Luminance(out);
 }
 
-bool IsWhiteBalancePreset(const std::string& p) {
-  return p == "daylight" || p == "cloudy" || p == "fluorescent" || p == "incandescent" ||
-         p == "none";
+const NameTable<WhiteBalance>& WhiteBalanceNames() {
+  static const NameTable<WhiteBalance> names = {{WhiteBalance::kDaylight, "daylight"},
+                                                {WhiteBalance::kCloudy, "cloudy"},
+                                                {WhiteBalance::kFluorescent, "fluorescent"},
+                                                {WhiteBalance::kIncandescent, "incandescent"},
+                                                {WhiteBalance::kNone, "none"}};
+  return names;
 }
 
-Rgb WhiteBalanceGains(const std::string& preset) {
+Rgb WhiteBalanceGains(WhiteBalance preset) {
   double kelvin = 0;
-  if (preset == "daylight")
-    kelvin = 5500;
-  else if (preset == "cloudy")
-    kelvin = 6500;
-  else if (preset == "fluorescent")
-    kelvin = 4000;
-  else if (preset == "incandescent")
-    kelvin = 2850;
-  else if (preset == "none")
-    return Rgb(1, 1, 1);
-  else
-    throw InputError("unknown white balance preset '" + preset +
-                     "' (accepted: daylight, cloudy, fluorescent, incandescent, none)");
+  switch (preset) {
+    case WhiteBalance::kDaylight:
+      kelvin = 5500;
+      break;
+    case WhiteBalance::kCloudy:
+      kelvin = 6500;
+      break;
+    case WhiteBalance::kFluorescent:
+      kelvin = 4000;
+      break;
+    case WhiteBalance::kIncandescent:
+      kelvin = 2850;
+      break;
+    case WhiteBalance::kNone:
+      return Rgb(1, 1, 1);
+  }
   const Rgb white = BlackbodyRgb(kelvin);
   return Rgb(white[1] / white[0], 1.0f, white[1] / white[2]);
 }

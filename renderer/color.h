@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "core/param_table.h"
+
 namespace thirdeye::render {
 
 using Rgb = Eigen::Array3f;
@@ -17,11 +19,15 @@ Rgb BlackbodyRgb(double kelvin);
 // Luminance (Rec. 709 weights) of a linear sRGB colour.
 inline float Luminance(const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
 
-// Per-channel gains of a fixed white-balance preset, green = 1: "daylight"
-// (5500 K), "cloudy" (6500 K), "fluorescent" (4000 K), "incandescent" (2850 K),
-// "none". A camera with the daylight preset renders incandescent light warm,
-// as in the study. Throws InputError for an unknown name (listing the names).
-Rgb WhiteBalanceGains(const std::string& preset);
-bool IsWhiteBalancePreset(const std::string& preset);
+// A camera's fixed white-balance preset.
+enum class WhiteBalance { kDaylight, kCloudy, kFluorescent, kIncandescent, kNone };
+// Their names in configs: daylight, cloudy, fluorescent, incandescent, none.
+const NameTable<WhiteBalance>& WhiteBalanceNames();
+
+// Per-channel gains of a preset, green = 1: daylight (5500 K), cloudy
+// (6500 K), fluorescent (4000 K), incandescent (2850 K), none (1, 1, 1). A
+// camera with the daylight preset renders incandescent light warm, as in the
+// study.
+Rgb WhiteBalanceGains(WhiteBalance preset);
 
 }  // namespace thirdeye::render

@@ -20,24 +20,23 @@ TEST(ColorTest, BlackbodyIsWarmAtLowAndNeutralNearD65) {
 }
 
 TEST(ColorTest, WhiteBalancePresets) {
-  const Rgb day = WhiteBalanceGains("daylight");
+  const Rgb day = WhiteBalanceGains(WhiteBalance::kDaylight);
   EXPECT_FLOAT_EQ(day[1], 1.0f);
   // Under the daylight preset, incandescent light stays warm.
   const Rgb seen = BlackbodyRgb(2700) * day;
   EXPECT_GT(seen[0], 1.3f * seen[2]);
   // Under its own preset it is neutral.
-  const Rgb neutral = BlackbodyRgb(2850) * WhiteBalanceGains("incandescent");
+  const Rgb neutral = BlackbodyRgb(2850) * WhiteBalanceGains(WhiteBalance::kIncandescent);
   EXPECT_NEAR(neutral[0] / neutral[1], 1.0f, 1e-4f);
   EXPECT_NEAR(neutral[2] / neutral[1], 1.0f, 1e-4f);
-  EXPECT_THROW(WhiteBalanceGains("tungsten"), InputError);
 }
 
 TEST(SensorTest, ToneCurvesRoundTrip) {
-  for (const char* tone : {"srgb", "gamma", "linear"}) {
+  for (const auto& [tone, name] : ToneNames()) {
     SensorOptions o;
     o.tone = tone;
     for (double v : {0.0, 0.001, 0.05, 0.18, 0.5, 1.0})
-      EXPECT_NEAR(ToneDecode(ToneEncode(v, o), o), v, 1e-12) << tone;
+      EXPECT_NEAR(ToneDecode(ToneEncode(v, o), o), v, 1e-12) << name;
   }
 }
 
@@ -47,7 +46,7 @@ TEST(SensorTest, NoiseFloorMatchesShotNoise) {
   SensorOptions o;
   o.vignetting = 0;
   o.prnu = 0;
-  o.white_balance = "none";
+  o.white_balance = WhiteBalance::kNone;
   cv::Mat flat(200, 200, CV_32FC3, cv::Scalar(1, 1, 1));
   const double level = 0.18;
   const cv::Mat img = ApplySensor(flat, o, level * o.full_well_e, 1, 2);

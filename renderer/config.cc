@@ -9,6 +9,7 @@
 #include <tiny_obj_loader.h>
 #endif
 
+#include "io/param_config.h"
 #include "io/rig_io.h"
 #include "renderer/random.h"
 
@@ -79,17 +80,8 @@ int MaterialRef(const Scene& scene, const ConfigMap& m, const std::string& key,
   return id;
 }
 
-struct Room {
-  double width = 2.6, length = 20, height = 2.8;
-  struct Opening {
-    double y0, y1, z0, z1;
-    bool left_wall;
-  };
-  std::vector<Opening> windows;
-};
-
 void AddWall(Scene* scene, double x, double length, double height,
-             const std::vector<Room::Opening>& holes, int material) {
+             const std::vector<RoomLayout::Opening>& holes, int material) {
   // Horizontal strips below and above the openings, piers between them.
   if (holes.empty()) {
     AddQuad(scene, {x, 0, 0}, {0, length, 0}, {0, 0, height}, material);
@@ -106,8 +98,8 @@ void AddWall(Scene* scene, double x, double length, double height,
   if (y < length) AddQuad(scene, {x, y, sill}, {0, length - y, 0}, {0, 0, top - sill}, material);
 }
 
-Room BuildRoom(Scene* scene, const ConfigMap& m, bool* has_glass) {
-  Room room;
+RoomLayout BuildRoom(Scene* scene, const ConfigMap& m) {
+  RoomLayout room;
   room.width = m.GetDouble("width_m", room.width);
   room.length = m.GetDouble("length_m", room.length);
   room.height = m.GetDouble("height_m", room.height);
@@ -123,8 +115,7 @@ Room BuildRoom(Scene* scene, const ConfigMap& m, bool* has_glass) {
   AddQuad(scene, {-hw, 0, 0}, {room.width, 0, 0}, {0, 0, room.height}, end_walls);
   AddQuad(scene, {-hw, room.length, 0}, {room.width, 0, 0}, {0, 0, room.height}, end_walls);
 
-  std::vector<Room::Opening> left_holes, right_holes;
-  *has_glass = false;
+  std::vector<RoomLayout::Opening> left_holes, right_holes;
   if (auto w = m.GetOptionalMap("windows")) {
     const std::string wall = w->GetString("wall", "left");
     Require(wall == "left" || wall == "right" || wall == "both" || wall == "none", *w, "wall",
@@ -140,7 +131,6 @@ Room BuildRoom(Scene* scene, const ConfigMap& m, bool* has_glass) {
       glass = MaterialRef(*scene, *w, "glass");
       Require(scene->materials[glass].type == MaterialType::kGlass, *w, "glass",
               "must name a material of type glass");
-      *has_glass = true;
     }
     for (double y = start; y + width <= room.length - 0.2; y += spacing) {
       if (wall == "left" || wall == "both") left_holes.push_back({y, y + width, sill, top, true});
@@ -249,7 +239,7 @@ void AddObject(Scene* scene, const ConfigMap& m) {
 }
 
 // Obstacles scattered from a seed; none inside the strip the camera travels.
-void AddRandomObjects(Scene* scene, const ConfigMap& m, const Room& room, double path_y0,
+void AddRandomObjects(Scene* scene, const ConfigMap& m, const RoomLayout& room, double path_y0,
                       double path_y1, uint64_t base_seed) {
   const int count = static_cast<int>(m.GetInt("count"));
   const uint64_t seed = static_cast<uint64_t>(m.GetInt("seed", static_cast<int64_t>(base_seed)));
@@ -303,144 +293,9 @@ void AddRandomObjects(Scene* scene, const ConfigMap& m, const Room& room, double
   m.RejectUnknownKeys();
 }
 
-void BuildLighting(Scene* scene, const ConfigMap& m, const Room& room, bool has_glass,
-                   std::string* lighting_case) {
-  const std::string type = m.GetString("type");
-  *lighting_case = type;
-  Material emitter;
-  emitter.name = "emitter";
-  emitter.type = MaterialType::kEmitter;
-  emitter.texture.color_a = Rgb(0, 0, 0);
-  const int emitter_id = scene->AddMaterial(emitter);
-  const double hw = 0.5 * room.width;
-  if (type == "fluorescent" || type == "incandescent") {
-    const bool tube = type == "fluorescent";
-    const double mains = m.GetDouble("mains_hz", 50);
-    Require(mains == 50 || mains == 60, m, "mains_hz", "must be 50 or 60");
-    double modulation = 0.1;
-    if (tube) {
-      const std::string ballast = m.GetString("ballast", "magnetic");
-      modulation = BallastModulation(ballast.c_str());
-      if (modulation < 0 || ballast == "incandescent" || ballast == "none")
-        m.Fail("ballast", "must be magnetic or electronic");
-    }
-    modulation = m.GetDouble("modulation", modulation);
-    Require(modulation >= 0 && modulation < 1, m, "modulation", "must be in [0, 1)");
-    const double kelvin = m.GetDouble("temperature_k", tube ? 4000 : 2700);
-    Require(kelvin >= 1000 && kelvin <= 20000, m, "temperature_k", "must be in 1000..20000");
-    const Rgb radiance =
-        BlackbodyRgb(kelvin) * static_cast<float>(m.GetDouble("radiance", tube ? 40 : 400));
-    const std::vector<double> phases =
-        m.Has("phases_rad") ? m.GetDoubles("phases_rad") : std::vector<double>{0.0};
-    Require(!phases.empty(), m, "phases_rad", "needs at least one phase");
-    Eigen::Array3d lag = Eigen::Array3d::Zero();
-    if (m.Has("phosphor_lag_rad")) {
-      const auto l = m.GetDoubles("phosphor_lag_rad", 3);
-      lag = Eigen::Array3d(l[0], l[1], l[2]);
-    }
-    const double spacing = m.GetDouble("spacing_m", 3.0), start = m.GetDouble("start_m", 1.5);
-    const double drop = m.GetDouble("drop_m", tube ? 0.02 : 0.4);
-    const auto xs = m.Has("x_m") ? m.GetDoubles("x_m") : std::vector<double>{0.0};
-    Require(spacing > 0.2, m, "spacing_m", "must be > 0.2");
-    Require(drop > 0 && drop < room.height - 0.5, m, "drop_m", "must be in (0, height - 0.5)");
-    const double length = m.GetDouble("length_m", 1.2), width = m.GetDouble("width_m", 0.12);
-    const double radius = m.GetDouble("radius_m", 0.04);
-    Require(length > 0 && width > 0 && radius > 0, m, "", "light sizes must be positive");
-    int k = 0;
-    for (double y = start; y <= room.length - 0.3; y += spacing)
-      for (double x : xs) {
-        Require(std::abs(x) < hw - 0.1, m, "x_m", "lights must be inside the room");
-        Light l;
-        l.name = std::string(tube ? "tube_" : "bulb_") + std::to_string(k);
-        l.radiance = radiance;
-        l.flicker.frequency_hz = 2 * mains;
-        l.flicker.modulation = modulation;
-        l.flicker.phase_rad = phases[k % phases.size()];
-        l.flicker.channel_lag_rad = lag;
-        if (tube) {
-          l.corner = {x - 0.5 * width, y - 0.5 * length, room.height - drop};
-          l.edge_u = {0, length, 0};
-          l.edge_v = {width, 0, 0};  // normal (y x x) = -z: emits downwards
-          AddQuadLight(scene, l, emitter_id);
-        } else {
-          l.center = {x, y, room.height - drop};
-          l.radius = radius;
-          AddSphereLight(scene, l, emitter_id);
-        }
-        ++k;
-      }
-    if (k == 0) m.Fail("start_m", "no light fits in the room");
-  } else if (type == "daylight") {
-    Require(!room.windows.empty(), m, "type", "daylight needs windows in the room");
-    const std::string time = m.GetString("time_of_day", "noon");
-    double elevation = 55, azimuth = 200;
-    if (time == "morning")
-      elevation = 18, azimuth = 100;
-    else if (time == "noon")
-      elevation = 55, azimuth = 200;
-    else if (time == "evening")
-      elevation = 12, azimuth = 260;
-    else
-      m.Fail("time_of_day", "must be morning, noon or evening");
-    elevation = m.GetDouble("sun_elevation_deg", elevation);
-    azimuth = m.GetDouble("sun_azimuth_deg", azimuth);
-    Require(elevation > 0 && elevation < 90, m, "sun_elevation_deg", "must be in (0, 90)");
-    const std::string weather = m.GetString("weather", "sunny");
-    Require(weather == "sunny" || weather == "cloudy", m, "weather", "must be sunny or cloudy");
-    const double kelvin = m.GetDouble("temperature_k", 5800);
-    Require(kelvin >= 4000 && kelvin <= 10000, m, "temperature_k", "must be in 4000..10000");
-    const double sun_irr = m.GetDouble("sun_irradiance", 300);
-    const double sky_rad = m.GetDouble("sky_radiance", 25);
-    Require(sun_irr >= 0 && sky_rad > 0, m, "sky_radiance", "must be positive");
-    const Eigen::Vector3d sun_dir(std::sin(azimuth * kDeg) * std::cos(elevation * kDeg),
-                                  std::cos(azimuth * kDeg) * std::cos(elevation * kDeg),
-                                  std::sin(elevation * kDeg));
-    scene->sky.enabled = true;
-    scene->sky.overcast = weather == "cloudy";
-    if (scene->sky.overcast) {
-      scene->sky.zenith = BlackbodyRgb(6500) * static_cast<float>(sky_rad * 1.5);
-    } else {
-      scene->sky.zenith = BlackbodyRgb(12000) * static_cast<float>(sky_rad);
-      scene->sky.horizon = BlackbodyRgb(7500) * static_cast<float>(sky_rad * 1.6);
-    }
-    const double ground_albedo = m.GetDouble("ground_albedo", 0.2);
-    const double sun_on_ground = scene->sky.overcast ? 0 : sun_irr * std::sin(elevation * kDeg);
-    scene->sky.ground =
-        BlackbodyRgb(kelvin) * static_cast<float>(ground_albedo * (sun_on_ground / M_PI + sky_rad));
-    if (!scene->sky.overcast && sun_irr > 0) {
-      Light sun;
-      sun.name = "sun";
-      sun.type = LightType::kSun;
-      sun.direction = sun_dir;
-      sun.radiance = BlackbodyRgb(kelvin) * static_cast<float>(sun_irr);
-      scene->lights.push_back(sun);
-    }
-    int k = 0;
-    for (const auto& w : room.windows) {
-      Light portal;
-      portal.name = "window_" + std::to_string(k++);
-      portal.type = LightType::kPortal;
-      const double x = w.left_wall ? -hw : hw;
-      portal.corner = {x, w.y0, w.z0};
-      const Eigen::Vector3d along(0, w.y1 - w.y0, 0), up(0, 0, w.z1 - w.z0);
-      portal.edge_u = w.left_wall ? along : up;  // normal points into the room
-      portal.edge_v = w.left_wall ? up : along;
-      scene->lights.push_back(portal);
-    }
-  } else {
-    m.Fail("type",
-           "unknown lighting type '" + type + "' (accepted: fluorescent, incandescent, daylight)");
-  }
-  (void)has_glass;
-  m.RejectUnknownKeys();
-}
-
 CameraTiming ParseTiming(const ConfigMap& m, const CameraTiming& defaults) {
   CameraTiming t = defaults;
-  t.shutter_offset_s = m.GetDouble("shutter_offset_s", t.shutter_offset_s);
-  t.shutter_jitter_s = m.GetDouble("shutter_jitter_s", t.shutter_jitter_s);
-  t.exposure_s = m.GetDouble("exposure_s", t.exposure_s);
-  t.line_time_s = m.GetDouble("line_time_s", t.line_time_s);
+  ReadParams(m, CameraTimingParams(), &t);
   m.RejectUnknownKeys();
   return t;
 }
@@ -457,14 +312,8 @@ Rgb ParseColor(const ConfigMap& m, const std::string& key, const Rgb& fallback) 
 
 RigSpec ParseRigSpec(const ConfigMap& m) {
   RigSpec rig;
-  rig.width = static_cast<int>(m.GetInt("width", rig.width));
-  rig.height = static_cast<int>(m.GetInt("height", rig.height));
-  rig.focal_px = m.GetDouble("focal_px", 0.75 * rig.width);
-  rig.baseline_m = m.GetDouble("baseline_m", rig.baseline_m);
-  Require(rig.width >= 8, m, "width", "must be >= 8");
-  Require(rig.height >= 8, m, "height", "must be >= 8");
-  Require(rig.focal_px > 0, m, "focal_px", "must be > 0");
-  Require(rig.baseline_m > 0, m, "baseline_m", "must be > 0");
+  ReadParams(m, RigParams(), &rig);
+  if (!m.Has("focal_px")) rig.focal_px = 0.75 * rig.width;  // the default follows the width
   rig.third = rig.Left();
   Eigen::Vector3d position(0.5 * rig.baseline_m, -0.1, 0);  // above the pair's midpoint
   Eigen::Vector3d rot_deg = Eigen::Vector3d::Zero();
@@ -496,21 +345,37 @@ RigSpec ParseRigSpec(const ConfigMap& m) {
 
 SensorOptions ParseSensorOptions(const ConfigMap& m) {
   SensorOptions o;
-  o.full_well_e = m.GetDouble("full_well_e", o.full_well_e);
-  o.read_noise_e = m.GetDouble("read_noise_e", o.read_noise_e);
-  o.prnu = m.GetDouble("prnu", o.prnu);
-  o.gain = m.GetDouble("gain", o.gain);
-  o.vignetting = m.GetDouble("vignetting", o.vignetting);
-  o.white_balance = m.GetString("white_balance", o.white_balance);
-  o.tone = m.GetString("tone", o.tone);
-  o.gamma = m.GetDouble("gamma", o.gamma);
-  o.noise = m.GetBool("noise", o.noise);
-  o.auto_exposure = m.GetString("auto_exposure", o.auto_exposure);
-  o.auto_exposure_target = m.GetDouble("auto_exposure_target", o.auto_exposure_target);
-  o.sensitivity = m.GetDouble("sensitivity", o.sensitivity);
-  if (auto why = o.Check(); !why.empty()) m.Fail("", why);
+  ReadParams(m, SensorParams(), &o);
   m.RejectUnknownKeys();
   return o;
+}
+
+LightingSpec ParseLighting(const ConfigMap& m) {
+  LightingSpec spec;
+  m.GetString("type");  // required: a missing type fails naming the key
+  ReadParams(m, LightingParams(), &spec);
+  if (spec.type == LightingType::kDaylight) {
+    // The time of day sets the sun's defaults, which the other keys override.
+    DaylightLighting time;
+    ReadParam(m, DaylightParams(), "time_of_day", &time);
+    spec.daylight = DaylightDefaults(time.time_of_day);
+    ReadParams(m, DaylightParams(), &spec.daylight, {"time_of_day"});
+  } else {
+    // So does the ballast of tubes their modulation; bulbs have none.
+    LampLighting ballast;
+    if (spec.type == LightingType::kFluorescent) ReadParam(m, LampParams(), "ballast", &ballast);
+    LampLighting& lamps = spec.lamps;
+    lamps = LampDefaults(spec.type, ballast.ballast);
+    ReadParams(m, LampParams(), &lamps, {"ballast"});
+    if (m.Has("phases_rad")) lamps.phases_rad = m.GetDoubles("phases_rad");
+    if (m.Has("phosphor_lag_rad")) {
+      const auto l = m.GetDoubles("phosphor_lag_rad", 3);
+      lamps.phosphor_lag_rad = Eigen::Array3d(l[0], l[1], l[2]);
+    }
+    if (m.Has("x_m")) lamps.x_m = m.GetDoubles("x_m");
+  }
+  m.RejectUnknownKeys();
+  return spec;
 }
 
 RenderConfig ParseRenderConfig(const ConfigMap& root) {
@@ -523,9 +388,8 @@ RenderConfig ParseRenderConfig(const ConfigMap& root) {
 
   CameraTiming defaults;
   if (auto cams = root.GetOptionalMap("cameras")) {
-    defaults.exposure_s = cams->GetDouble("exposure_s", defaults.exposure_s);
-    defaults.line_time_s = cams->GetDouble("line_time_s", 0.0);
-    defaults.shutter_jitter_s = cams->GetDouble("shutter_jitter_s", 0.0);
+    // Defaults for the three cameras; each camera's own map sets its offset.
+    ReadParams(*cams, CameraTimingParams(), &defaults, {"shutter_offset_s"});
     auto timing = [&](const char* name) {
       auto sub = cams->GetOptionalMap(name);
       return sub ? ParseTiming(*sub, defaults) : defaults;
@@ -537,10 +401,7 @@ RenderConfig ParseRenderConfig(const ConfigMap& root) {
   }
 
   if (auto s = root.GetOptionalMap("sequence")) {
-    c.sequence.frames = static_cast<int>(s->GetInt("frames", c.sequence.frames));
-    c.sequence.frame_interval_s = s->GetDouble("frame_interval_s", c.sequence.frame_interval_s);
-    c.sequence.speed_mps = s->GetDouble("speed_mps", c.sequence.speed_mps);
-    c.sequence.start_time_s = s->GetDouble("start_time_s", 0.0);
+    ReadParams(*s, SequenceParams(), &c.sequence);
     if (s->Has("path")) {
       c.sequence.path.clear();
       for (const auto& w : s->GetMapList("path")) {
@@ -555,29 +416,12 @@ RenderConfig ParseRenderConfig(const ConfigMap& root) {
     s->RejectUnknownKeys();
   }
   if (auto q = root.GetOptionalMap("quality")) {
-    c.integrator.samples_per_pixel =
-        static_cast<int>(q->GetInt("samples_per_pixel", c.integrator.samples_per_pixel));
-    c.integrator.max_bounces = static_cast<int>(q->GetInt("max_bounces", c.integrator.max_bounces));
-    c.integrator.russian_roulette_depth =
-        static_cast<int>(q->GetInt("russian_roulette_depth", c.integrator.russian_roulette_depth));
-    c.integrator.max_sample_value = static_cast<float>(q->GetDouble("max_sample_value", 0.0));
-    c.integrator.indirect = q->GetString("indirect", c.integrator.indirect);
-    c.integrator.cache_cell_m = q->GetDouble("cache_cell_m", c.integrator.cache_cell_m);
-    c.integrator.cache_rays = static_cast<int>(q->GetInt("cache_rays", c.integrator.cache_rays));
-    c.integrator.direct_samples =
-        static_cast<int>(q->GetInt("direct_samples", c.integrator.direct_samples));
-    if (auto why = c.integrator.Check(); !why.empty()) q->Fail("", why);
+    ReadParams(*q, IntegratorParams(), &c.integrator);
     q->RejectUnknownKeys();
   }
   if (auto s = root.GetOptionalMap("sensor")) c.sensor = ParseSensorOptions(*s);
   if (auto g = root.GetOptionalMap("ground_truth")) {
-    auto& o = c.ground_truth;
-    o.disc_gap_px = g->GetDouble("disc_gap_px", o.disc_gap_px);
-    o.disc_radius_px = static_cast<int>(g->GetInt("disc_radius_px", o.disc_radius_px));
-    o.textureless_threshold = g->GetDouble("textureless_threshold", o.textureless_threshold);
-    o.textureless_window = static_cast<int>(g->GetInt("textureless_window", o.textureless_window));
-    o.occlusion_tolerance_m = g->GetDouble("occlusion_tolerance_m", o.occlusion_tolerance_m);
-    if (auto why = o.Check(); !why.empty()) g->Fail("", why);
+    ReadParams(*g, GroundTruthParams(), &c.ground_truth);
     g->RejectUnknownKeys();
   }
 
@@ -586,8 +430,7 @@ RenderConfig ParseRenderConfig(const ConfigMap& root) {
   for (const auto& name : materials.Keys())
     c.scene.AddMaterial(ParseMaterial(materials.GetMap(name), name, c.seed));
   materials.RejectUnknownKeys();
-  bool has_glass = false;
-  const Room room = BuildRoom(&c.scene, root.GetMap("room"), &has_glass);
+  const RoomLayout room = BuildRoom(&c.scene, root.GetMap("room"));
   if (root.Has("objects"))
     for (const auto& o : root.GetMapList("objects")) AddObject(&c.scene, o);
   if (auto r = root.GetOptionalMap("random_objects")) {
@@ -599,7 +442,14 @@ RenderConfig ParseRenderConfig(const ConfigMap& root) {
     y1 = std::min(y1, y0 + c.sequence.speed_mps * c.sequence.frame_interval_s * c.sequence.frames);
     AddRandomObjects(&c.scene, *r, room, y0, y1, c.seed);
   }
-  BuildLighting(&c.scene, root.GetMap("lighting"), room, has_glass, &c.lighting_case);
+  const ConfigMap lighting_map = root.GetMap("lighting");
+  const LightingSpec lighting = ParseLighting(lighting_map);
+  c.lighting_case = NameOf(LightingTypeNames(), lighting.type);
+  try {
+    BuildLighting(lighting, room, &c.scene);
+  } catch (const InputError& e) {
+    lighting_map.Fail(e.location().key, e.message());
+  }
   root.RejectUnknownKeys();
   if (auto why = c.Check(); !why.empty()) throw InputError(why, root.Where());
   return c;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/yaml_config.h"
+#include "renderer/lighting.h"
 #include "renderer/render.h"
 
 namespace thirdeye::render {
@@ -23,6 +24,10 @@ RenderConfig LoadRenderConfig(const std::string& path,
 // Parts shared with the calibration captures.
 RigSpec ParseRigSpec(const ConfigMap& map);
 SensorOptions ParseSensorOptions(const ConfigMap& map);
+
+// The `lighting:` map as a typed description (no scene is touched); the
+// scene's lights come from BuildLighting (renderer/lighting.h).
+LightingSpec ParseLighting(const ConfigMap& map);
 Rgb ParseColor(const ConfigMap& map, const std::string& key, const Rgb& fallback);
 
 }  // namespace thirdeye::render

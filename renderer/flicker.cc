@@ -1,7 +1,6 @@
 #include "renderer/flicker.h"
 
 #include <cmath>
-#include <cstring>
 
 namespace thirdeye::render {
 
@@ -31,12 +30,6 @@ Eigen::Array3d ExposureIntegralRgb(const Flicker& f, double start, double exposu
   return out;
 }
 
-double BallastModulation(const char* kind) {
-  if (std::strcmp(kind, "magnetic") == 0) return 0.45;
-  if (std::strcmp(kind, "electronic") == 0) return 0.05;
-  if (std::strcmp(kind, "incandescent") == 0) return 0.1;
-  if (std::strcmp(kind, "none") == 0) return 0.0;
-  return -1.0;
-}
+double BallastModulation(Ballast ballast) { return ballast == Ballast::kMagnetic ? 0.45 : 0.05; }
 
 }  // namespace thirdeye::render

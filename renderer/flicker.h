@@ -32,9 +32,12 @@ double ExposureIntegral(const Flicker& flicker, double start_s, double exposure_
 // The same per colour channel, with the phosphor lag added to phi.
 Eigen::Array3d ExposureIntegralRgb(const Flicker& flicker, double start_s, double exposure_s);
 
-// Typical modulation depth of a ballast at twice mains: "magnetic" 0.45,
-// "electronic" 0.05, "incandescent" 0.1 (filament thermal inertia); 0 for "none".
-// Returns a negative value for an unknown name.
-double BallastModulation(const char* kind);
+// The ballast of a fluorescent tube.
+enum class Ballast { kMagnetic, kElectronic };
+
+// Typical modulation depth at twice mains: magnetic 0.45, electronic 0.05.
+double BallastModulation(Ballast ballast);
+// The same for an incandescent bulb, which its filament's thermal inertia keeps low.
+constexpr double kIncandescentModulation = 0.1;
 
 }  // namespace thirdeye::render

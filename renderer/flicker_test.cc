@@ -53,9 +53,8 @@ TEST(FlickerTest, PhosphorLagShiftsChannels) {
 }
 
 TEST(FlickerTest, BallastModulation) {
-  EXPECT_DOUBLE_EQ(BallastModulation("magnetic"), 0.45);
-  EXPECT_DOUBLE_EQ(BallastModulation("electronic"), 0.05);
-  EXPECT_LT(BallastModulation("bogus"), 0);
+  EXPECT_DOUBLE_EQ(BallastModulation(Ballast::kMagnetic), 0.45);
+  EXPECT_DOUBLE_EQ(BallastModulation(Ballast::kElectronic), 0.05);
 }
 
 }  // namespace

@@ -8,15 +8,24 @@
 
 namespace thirdeye::render {
 
-std::string GroundTruthOptions::Check() const {
-  if (!(disc_gap_px > 0)) return "disc_gap_px must be > 0";
-  if (disc_radius_px < 0 || disc_radius_px > 50) return "disc_radius_px must be in 0..50";
-  if (!(textureless_threshold >= 0)) return "textureless_threshold must be >= 0";
-  if (textureless_window < 1 || textureless_window % 2 == 0)
-    return "textureless_window must be odd";
-  if (!(occlusion_tolerance_m >= 0)) return "occlusion_tolerance_m must be >= 0";
-  return "";
+const ParamTable<GroundTruthOptions>& GroundTruthParams() {
+  using O = GroundTruthOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::disc_gap_px, "disc_gap_px", Range::Above(0),
+               "4-neighbours whose disparities differ by more are a discontinuity (px)")
+          .Add(&O::disc_radius_px, "disc_radius_px", {0, 50},
+               "the discontinuity mask is dilated by this radius (px)")
+          .Add(&O::textureless_threshold, "textureless_threshold", Range::AtLeast(0),
+               "textureless below this mean squared horizontal albedo gradient (grey levels^2)")
+          .Add(&O::textureless_window, "textureless_window",
+               {1, std::numeric_limits<int>::max(), 2}, "odd window side of that mean")
+          .Add(&O::occlusion_tolerance_m, "occlusion_tolerance_m", Range::AtLeast(0),
+               "a hit this close before a point does not occlude it (m)");
+  return table;
 }
+
+std::string GroundTruthOptions::Check() const { return GroundTruthParams().Check(*this); }
 
 PrimaryHits TracePrimary(const RayTracer& tracer, const Camera& camera,
                          const Rigid3d& cam_from_world) {

@@ -6,12 +6,15 @@
 #include <string>
 
 #include "core/camera.h"
+#include "core/param_table.h"
 #include "core/rigid3.h"
 #include "io/triplet.h"
 #include "renderer/raytracer.h"
 
 namespace thirdeye::render {
 
+// The options a render config's `ground_truth:` sets; each is declared with
+// its range and doc in GroundTruthParams() (ground_truth.cc).
 struct GroundTruthOptions {
   double disc_gap_px = 2.0;             // neighbours differing by more are a discontinuity
   int disc_radius_px = 2;               // the discontinuity mask is dilated by this radius
@@ -19,8 +22,9 @@ struct GroundTruthOptions {
   int textureless_window = 3;           // odd window for that mean
   double occlusion_tolerance_m = 1e-3;  // a hit this close before the point does not occlude
 
-  std::string Check() const;
+  std::string Check() const;  // "" when every option is in its range
 };
+const ParamTable<GroundTruthOptions>& GroundTruthParams();
 
 // Depth (Z in the camera, metres; NaN where the ray leaves the scene), world
 // points, and albedo luma (0..255) of the primary hits of one camera, window

@@ -41,18 +41,35 @@ void MakeBasis(const Eigen::Vector3f& n, Eigen::Vector3f* t, Eigen::Vector3f* b)
   *b = Eigen::Vector3f(bb, sign + n.y() * n.y() * a, -n.y());
 }
 
-std::string IntegratorOptions::Check() const {
-  if (samples_per_pixel < 1 || samples_per_pixel > 65536)
-    return "samples_per_pixel must be in 1..65536";
-  if (max_bounces < 0 || max_bounces > 64) return "max_bounces must be in 0..64";
-  if (russian_roulette_depth < 0) return "russian_roulette_depth must be >= 0";
-  if (!(max_sample_value >= 0)) return "max_sample_value must be >= 0";
-  if (indirect != "cache" && indirect != "path") return "indirect must be cache or path";
-  if (!(cache_cell_m > 0.001)) return "cache_cell_m must be > 0.001";
-  if (cache_rays < 1 || cache_rays > 100000) return "cache_rays must be in 1..100000";
-  if (direct_samples < 1 || direct_samples > 256) return "direct_samples must be in 1..256";
-  return "";
+const NameTable<Indirect>& IndirectNames() {
+  static const NameTable<Indirect> names = {{Indirect::kCache, "cache"}, {Indirect::kPath, "path"}};
+  return names;
 }
+
+const ParamTable<IntegratorOptions>& IntegratorParams() {
+  using O = IntegratorOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::samples_per_pixel, "samples_per_pixel", {1, 65536}, "samples per pixel")
+          .Add(&O::max_bounces, "max_bounces", {0, 64},
+               "scattering events after the camera hit (1 = one indirect bounce)")
+          .Add(&O::russian_roulette_depth, "russian_roulette_depth",
+               {0, std::numeric_limits<int>::max()},
+               "bounces before Russian roulette may stop a path")
+          .Add(&O::max_sample_value, "max_sample_value", Range::AtLeast(0),
+               "clamp per-sample values (fireflies); 0 = off")
+          .Add(&O::indirect, "indirect", IndirectNames(),
+               "indirect light at the first diffuse vertex: the irradiance cache (the three "
+               "views share it) or pure path tracing (each view its own noise)")
+          .Add(&O::cache_cell_m, "cache_cell_m", Range::Above(0.001),
+               "irradiance cache grid spacing (m)")
+          .Add(&O::cache_rays, "cache_rays", {1, 100000}, "gather rays per cache cell")
+          .Add(&O::direct_samples, "direct_samples", {1, 256},
+               "light samples at the first (camera-seen) vertex");
+  return table;
+}
+
+std::string IntegratorOptions::Check() const { return IntegratorParams().Check(*this); }
 
 PathTracer::PathTracer(const RayTracer& tracer, IntegratorOptions options)
     : tracer_(tracer), scene_(tracer.scene()), options_(options) {

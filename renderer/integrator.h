@@ -21,23 +21,32 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/param_table.h"
 #include "renderer/random.h"
 #include "renderer/raytracer.h"
 
 namespace thirdeye::render {
 
+// Where indirect light at the first diffuse vertex comes from: the
+// irradiance cache (shared by the three views) or pure path tracing.
+enum class Indirect { kCache, kPath };
+const NameTable<Indirect>& IndirectNames();
+
+// The options a render config's `quality:` sets; each is declared with its
+// range and doc in IntegratorParams() (integrator.cc).
 struct IntegratorOptions {
   int samples_per_pixel = 16;
   int max_bounces = 3;  // scattering events after the camera hit (1 = one indirect bounce)
   int russian_roulette_depth = 2;  // bounces before Russian roulette may stop a path
   float max_sample_value = 0;      // clamp per-sample values (fireflies); 0 = off
-  std::string indirect = "cache";  // "cache" (irradiance cache) or "path" (pure path tracing)
-  double cache_cell_m = 0.08;      // cache grid spacing
-  int cache_rays = 96;             // gather rays per cache cell
-  int direct_samples = 2;          // light samples at the first (camera-seen) vertex
+  Indirect indirect = Indirect::kCache;
+  double cache_cell_m = 0.08;  // cache grid spacing
+  int cache_rays = 96;         // gather rays per cache cell
+  int direct_samples = 2;      // light samples at the first (camera-seen) vertex
 
-  std::string Check() const;
+  std::string Check() const;  // "" when every option is in its range
 };
+const ParamTable<IntegratorOptions>& IntegratorParams();
 
 struct RayCount {
   int64_t primary = 0, shadow = 0, bounce = 0;

@@ -30,15 +30,17 @@ void RenderRawCaptures(const RenderConfig& config, const Rig& rig, const std::st
       views.emplace_back(&cams[v]->camera, cams[v]->cam_from_rig * rig_from_world);
     RayCount rays;
     std::unique_ptr<IrradianceCache> cache;
-    if (config.integrator.indirect == "cache") cache = renderer.BuildCache(views, i, &rays);
+    if (config.integrator.indirect == Indirect::kCache)
+      cache = renderer.BuildCache(views, i, &rays);
     for (int v = 0; v < 3; ++v) {
       // The same streams and sensor seeds as a rendered triplet's views.
       const uint64_t stream = HashSeed(static_cast<uint64_t>(i), HashString(kNames[v]));
       const cv::Mat e = renderer.RenderExposure(
           *views[v].first, views[v].second, *timing[v], renderer.ShutterStart(kNames[v], i), stream,
           config.integrator.samples_per_pixel, &rays, nullptr, cache.get());
-      const double sensitivity =
-          config.sensor.auto_exposure == "per_frame" ? MeterSensitivity(e, config.sensor) : base;
+      const double sensitivity = config.sensor.auto_exposure == AutoExposure::kPerFrame
+                                     ? MeterSensitivity(e, config.sensor)
+                                     : base;
       const cv::Mat image =
           ApplySensor(e, config.sensor, sensitivity,
                       HashSeed(config.seed, static_cast<uint64_t>(i), HashString(kNames[v]), 99),

@@ -42,20 +42,49 @@ Camera RigSpec::Left() const {
   return Camera::Pinhole(width, height, focal_px, 0.5 * (width - 1), 0.5 * (height - 1));
 }
 
+const ParamTable<CameraTiming>& CameraTimingParams() {
+  using O = CameraTiming;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::shutter_offset_s, "shutter_offset_s", {},
+               "shutter start relative to the frame time (s)")
+          .Add(&O::shutter_jitter_s, "shutter_jitter_s", Range::AtLeast(0),
+               "shutter start drawn uniformly within +- this per frame (s; free-running cameras)")
+          .Add(&O::exposure_s, "exposure_s", Range::Open(0, 10), "exposure time (s)")
+          .Add(&O::line_time_s, "line_time_s", Range::AtLeast(0),
+               "delay between the exposures of consecutive rows (s; 0 = global shutter)");
+  return table;
+}
+
+const ParamTable<RigSpec>& RigParams() {
+  using O = RigSpec;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::width, "width", {8, 16384}, "image width of the rectified pair (px)")
+          .Add(&O::height, "height", {8, 16384}, "image height of the rectified pair (px)")
+          .Add(&O::focal_px, "focal_px", Range::Above(0),
+               "focal length of the rectified pair (px; default 0.75 x width)")
+          .Add(&O::baseline_m, "baseline_m", Range::Above(0), "stereo baseline (m)");
+  return table;
+}
+
+const ParamTable<SequenceSpec>& SequenceParams() {
+  using O = SequenceSpec;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::frames, "frames", {1, std::numeric_limits<int>::max()}, "frames rendered")
+          .Add(&O::frame_interval_s, "frame_interval_s", Range::Above(0), "time between frames (s)")
+          .Add(&O::speed_mps, "speed_mps", Range::AtLeast(0), "speed along the path (m/s)")
+          .Add(&O::start_time_s, "start_time_s", {}, "time of frame 0 (s)");
+  return table;
+}
+
 std::string RenderConfig::Check() const {
-  if (rig.width < 8 || rig.height < 8 || rig.width > 16384 || rig.height > 16384)
-    return "rig.width and rig.height must be in 8..16384";
-  if (!(rig.focal_px > 0)) return "rig.focal_px must be > 0";
-  if (!(rig.baseline_m > 0)) return "rig.baseline_m must be > 0";
+  if (auto why = RigParams().Check(rig); !why.empty()) return "rig: " + why;
   if (auto why = rig.third.Check(); !why.empty()) return "rig.third: " + why;
-  for (const auto* t : {&left, &right, &third}) {
-    if (!(t->exposure_s > 0 && t->exposure_s < 10)) return "cameras: exposure_s must be in (0, 10)";
-    if (!(t->shutter_jitter_s >= 0)) return "cameras: shutter_jitter_s must be >= 0";
-    if (!(t->line_time_s >= 0)) return "cameras: line_time_s must be >= 0";
-  }
-  if (sequence.frames < 1) return "sequence.frames must be >= 1";
-  if (!(sequence.frame_interval_s > 0)) return "sequence.frame_interval_s must be > 0";
-  if (!(sequence.speed_mps >= 0)) return "sequence.speed_mps must be >= 0";
+  for (const auto* t : {&left, &right, &third})
+    if (auto why = CameraTimingParams().Check(*t); !why.empty()) return "cameras: " + why;
+  if (auto why = SequenceParams().Check(sequence); !why.empty()) return "sequence: " + why;
   if (sequence.path.empty()) return "sequence.path needs at least one waypoint";
   if (auto why = sensor.Check(); !why.empty()) return "sensor: " + why;
   if (auto why = integrator.Check(); !why.empty()) return "quality: " + why;
@@ -241,7 +270,8 @@ std::unique_ptr<IrradianceCache> Renderer::BuildCache(
 
 double Renderer::BaseSensitivity() {
   if (base_sensitivity_ > 0) return base_sensitivity_;
-  if (config_.sensor.auto_exposure != "once") return base_sensitivity_ = config_.sensor.sensitivity;
+  if (config_.sensor.auto_exposure != AutoExposure::kOnce)
+    return base_sensitivity_ = config_.sensor.sensitivity;
   // Meter a quarter-resolution preview of the left camera in frame 0.
   Camera preview = config_.rig.Left();
   const int scale = 4;
@@ -281,7 +311,7 @@ TripletFrame Renderer::RenderFrame(int index, FrameStats* stats) {
   Brightness brightness[3];
   RayCount rays;
   std::unique_ptr<IrradianceCache> cache;
-  if (config_.integrator.indirect == "cache")
+  if (config_.integrator.indirect == Indirect::kCache)
     cache = BuildCache(
         {{&rect, left_from_world}, {&rect, right_from_world}, {&third_cam, third_from_world}},
         index, &rays);
@@ -291,8 +321,9 @@ TripletFrame Renderer::RenderFrame(int index, FrameStats* stats) {
     const cv::Mat e =
         RenderExposure(*views[v].camera, views[v].cam_from_world, *views[v].timing, shutter[v],
                        stream, config_.integrator.samples_per_pixel, &rays, &progress, cache.get());
-    sensitivity[v] =
-        config_.sensor.auto_exposure == "per_frame" ? MeterSensitivity(e, config_.sensor) : base;
+    sensitivity[v] = config_.sensor.auto_exposure == AutoExposure::kPerFrame
+                         ? MeterSensitivity(e, config_.sensor)
+                         : base;
     images[v] = ApplySensor(
         e, config_.sensor, sensitivity[v],
         HashSeed(config_.seed, static_cast<uint64_t>(index), HashString(views[v].name), 99),
@@ -367,7 +398,7 @@ TripletFrame Renderer::RenderFrame(int index, FrameStats* stats) {
     << Num(pose.position.z()) << "], yaw_deg: " << Num(pose.yaw_deg)
     << ", pitch_deg: " << Num(pose.pitch_deg) << "}\n";
   y << "render: {samples_per_pixel: " << config_.integrator.samples_per_pixel
-    << ", indirect: " << config_.integrator.indirect
+    << ", indirect: " << NameOf(IndirectNames(), config_.integrator.indirect)
     << ", cache_cells: " << (cache ? cache->NumCells() : 0)
     << ", max_bounces: " << config_.integrator.max_bounces << ", rays: " << rays.Total() << "}\n";
   y << "disparity_range: [" << frame.min_disparity << ", " << frame.max_disparity << "]\n";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/param_table.h"
 #include "core/progress.h"
 #include "core/rig.h"
 #include "io/triplet.h"
@@ -23,22 +24,27 @@ namespace thirdeye::render {
 //   frame_time(i) + shutter_offset_s + jitter_i + r * line_time_s,
 // jitter_i uniform in [-shutter_jitter_s, shutter_jitter_s] from the seed
 // (free-running, unsynchronised cameras).
+// Its options are declared in CameraTimingParams() (render.cc).
 struct CameraTiming {
   double shutter_offset_s = 0;
   double shutter_jitter_s = 0;
   double exposure_s = 0.01;
   double line_time_s = 0;  // rolling shutter; 0 = global shutter
 };
+const ParamTable<CameraTiming>& CameraTimingParams();
 
+// The scalars are declared in RigParams() (render.cc); the third camera is
+// read by ParseRigSpec.
 struct RigSpec {
   int width = 800, height = 600;
-  double focal_px = 600;
+  double focal_px = 600;  // configs: 0.75 x width unless given
   double baseline_m = 0.12;
   Camera third;             // intrinsics of the third camera (may be distorted)
   Rigid3d third_from_left;  // pose of the third camera relative to the left one
 
   Camera Left() const;  // the rectified pinhole left (and right) camera
 };
+const ParamTable<RigSpec>& RigParams();
 
 struct Waypoint {
   Eigen::Vector3d position = Eigen::Vector3d(0, 0, 1.2);  // left camera centre, world metres
@@ -46,7 +52,8 @@ struct Waypoint {
   double pitch_deg = 0;                                   // positive looks up
 };
 
-// Frame i is taken at time i * frame_interval_s, `speed_mps * time` metres along the path.
+// Frame i is taken at time i * frame_interval_s, `speed_mps * time` metres
+// along the path. The scalars are declared in SequenceParams() (render.cc).
 struct SequenceSpec {
   int frames = 5;
   double frame_interval_s = 0.5;
@@ -54,6 +61,7 @@ struct SequenceSpec {
   double start_time_s = 0;
   std::vector<Waypoint> path = {Waypoint{}};
 };
+const ParamTable<SequenceSpec>& SequenceParams();
 
 struct RenderConfig {
   std::string source;  // file name, for messages

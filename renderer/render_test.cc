@@ -1,4 +1,5 @@
-// Analytic scenes with known answers (issue 4, item 9).
+// Analytic scenes with known answers: each check compares the renderer with
+// a closed form, so a wrong sign or factor cannot hide in a plausible image.
 #include "renderer/render.h"
 
 #include <gtest/gtest.h>
@@ -49,9 +50,9 @@ RenderConfig BaseConfig(int w, int h, const Eigen::Vector3d& position, double pi
   wp.pitch_deg = pitch_deg;
   c.sequence.path = {wp};
   c.sequence.frames = 1;
-  c.sensor.auto_exposure = "off";
+  c.sensor.auto_exposure = AutoExposure::kOff;
   c.integrator.samples_per_pixel = 4;
-  c.integrator.indirect = "path";
+  c.integrator.indirect = Indirect::kPath;
   c.left.exposure_s = c.right.exposure_s = c.third.exposure_s = 0.01;
   return c;
 }
@@ -226,9 +227,9 @@ TEST_F(RenderTest, BitIdenticalAcrossThreadCounts) {
   tube.radiance = Rgb(30, 30, 30);
   tube.flicker = {100, 0.45, 0.3, Eigen::Array3d::Zero()};
   AddQuadLight(&c.scene, tube, AddEmitterMaterial(&c.scene));
-  c.integrator.indirect = "cache";
+  c.integrator.indirect = Indirect::kCache;
   c.integrator.cache_rays = 16;
-  c.sensor.auto_exposure = "once";
+  c.sensor.auto_exposure = AutoExposure::kOnce;
   TripletFrame a, b;
   {
     ThreadLimit one(1);
@@ -292,8 +293,8 @@ TEST_F(RenderTest, WarpWithGroundTruthBeatsShiftedDisparity) {
   bulb.radius = 0.06;
   bulb.radiance = Rgb(400, 400, 400);
   AddSphereLight(&c.scene, bulb, AddEmitterMaterial(&c.scene));
-  c.integrator.indirect = "cache";
-  c.sensor.auto_exposure = "once";
+  c.integrator.indirect = Indirect::kCache;
+  c.sensor.auto_exposure = AutoExposure::kOnce;
   c.integrator.samples_per_pixel = 8;
   Renderer r(c);
   const TripletFrame f = r.RenderFrame(0);
@@ -324,7 +325,7 @@ TEST(RenderSequenceTest, WritesATripletDirectoryTheReaderAccepts) {
   AddSphereLight(&c.scene, bulb, AddEmitterMaterial(&c.scene));
   c.sequence.frames = 2;
   c.sequence.speed_mps = 0.5;
-  c.sensor.auto_exposure = "once";
+  c.sensor.auto_exposure = AutoExposure::kOnce;
   Waypoint end;
   end.position = {0, 3, 1.0};
   c.sequence.path.push_back(end);

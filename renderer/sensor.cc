@@ -18,36 +18,60 @@ float Vignette(int x, int y, int w, int h, double v) {
 
 }  // namespace
 
-std::string SensorOptions::Check() const {
-  if (!(full_well_e > 0)) return "full_well_e must be > 0";
-  if (!(read_noise_e >= 0)) return "read_noise_e must be >= 0";
-  if (!(prnu >= 0 && prnu < 0.5)) return "prnu must be in [0, 0.5)";
-  if (!(gain > 0)) return "gain must be > 0";
-  if (!(vignetting >= 0 && vignetting < 1)) return "vignetting must be in [0, 1)";
-  if (!IsWhiteBalancePreset(white_balance))
-    return "white_balance must be one of daylight, cloudy, fluorescent, incandescent, none";
-  if (tone != "srgb" && tone != "gamma" && tone != "linear")
-    return "tone must be srgb, gamma or linear";
-  if (!(gamma > 0)) return "gamma must be > 0";
-  if (auto_exposure != "off" && auto_exposure != "once" && auto_exposure != "per_frame")
-    return "auto_exposure must be off, once or per_frame";
-  if (!(auto_exposure_target > 0 && auto_exposure_target < 1))
-    return "auto_exposure_target must be in (0, 1)";
-  if (!(sensitivity > 0)) return "sensitivity must be > 0";
-  return "";
+const NameTable<Tone>& ToneNames() {
+  static const NameTable<Tone> names = {
+      {Tone::kSrgb, "srgb"}, {Tone::kGamma, "gamma"}, {Tone::kLinear, "linear"}};
+  return names;
 }
+
+const NameTable<AutoExposure>& AutoExposureNames() {
+  static const NameTable<AutoExposure> names = {{AutoExposure::kOff, "off"},
+                                                {AutoExposure::kOnce, "once"},
+                                                {AutoExposure::kPerFrame, "per_frame"}};
+  return names;
+}
+
+const ParamTable<SensorOptions>& SensorParams() {
+  using O = SensorOptions;
+  static const auto table =
+      ParamTable<O>()
+          .Add(&O::full_well_e, "full_well_e", Range::Above(0),
+               "electrons at full scale (after gain)")
+          .Add(&O::read_noise_e, "read_noise_e", Range::AtLeast(0),
+               "read noise, standard deviation in electrons")
+          .Add(&O::prnu, "prnu", Range::HalfOpen(0, 0.5),
+               "pixel response non-uniformity, relative standard deviation")
+          .Add(&O::gain, "gain", Range::Above(0), "analog gain (amplifies signal and noise)")
+          .Add(&O::vignetting, "vignetting", Range::HalfOpen(0, 1),
+               "relative fall-off at the image corner (1 - v r^2 / 2, r^2 = 2 at the corners)")
+          .Add(&O::white_balance, "white_balance", WhiteBalanceNames(),
+               "fixed white-balance preset (a daylight preset renders incandescent light warm)")
+          .Add(&O::tone, "tone", ToneNames(), "tone curve: sRGB, a gamma curve, or linear")
+          .Add(&O::gamma, "gamma", Range::Above(0), "exponent of tone: gamma")
+          .Add(&O::noise, "noise", "shot noise, read noise and PRNU")
+          .Add(&O::auto_exposure, "auto_exposure", AutoExposureNames(),
+               "off: use sensitivity; once: meter frame 0 of the left camera and keep it for "
+               "all cameras and frames; per_frame: meter every image")
+          .Add(&O::auto_exposure_target, "auto_exposure_target", Range::Open(0, 1),
+               "auto exposure aims the tone-mapped mean at the encoding of this linear level")
+          .Add(&O::sensitivity, "sensitivity", Range::Above(0),
+               "electrons per unit radiant exposure (auto_exposure: off)");
+  return table;
+}
+
+std::string SensorOptions::Check() const { return SensorParams().Check(*this); }
 
 double ToneEncode(double v, const SensorOptions& o) {
   v = std::clamp(v, 0.0, 1.0);
-  if (o.tone == "linear") return v;
-  if (o.tone == "gamma") return std::pow(v, 1.0 / o.gamma);
+  if (o.tone == Tone::kLinear) return v;
+  if (o.tone == Tone::kGamma) return std::pow(v, 1.0 / o.gamma);
   return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
 
 double ToneDecode(double e, const SensorOptions& o) {
   e = std::clamp(e, 0.0, 1.0);
-  if (o.tone == "linear") return e;
-  if (o.tone == "gamma") return std::pow(e, o.gamma);
+  if (o.tone == Tone::kLinear) return e;
+  if (o.tone == Tone::kGamma) return std::pow(e, o.gamma);
   return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4);
 }
 

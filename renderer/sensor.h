@@ -8,29 +8,41 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "core/param_table.h"
+#include "renderer/color.h"
+
 namespace thirdeye::render {
 
+// The tone curve from linear [0, 1] to the encoded 8-bit scale.
+enum class Tone { kSrgb, kGamma, kLinear };
+// Auto exposure: off uses `sensitivity`; once meters frame 0 of the left
+// camera and keeps that setting for the whole sequence and all cameras (so
+// brightness differences from flicker stay visible); per_frame meters every
+// image.
+enum class AutoExposure { kOff, kOnce, kPerFrame };
+
+// The options a render config's `sensor:` sets; each is declared with its
+// range and doc in SensorParams() (sensor.cc).
 struct SensorOptions {
   double full_well_e = 10000;  // electrons at full scale (after gain)
   double read_noise_e = 3;     // standard deviation, electrons
   double prnu = 0.01;          // pixel response non-uniformity, relative standard deviation
   double gain = 1;             // analog gain (amplifies signal and noise)
-  double vignetting =
-      0.25;  // relative fall-off at the image corner (1 - v r^2, r = 1 at the corner)
-  std::string white_balance = "daylight";  // fixed preset, see color.h
-  std::string tone = "srgb";               // srgb | gamma | linear
-  double gamma = 2.2;                      // for tone = gamma
-  bool noise = true;                       // shot, read noise and PRNU
-  // Auto exposure: "off" uses `sensitivity`; "once" meters frame 0 of the left camera
-  // and keeps that setting for the whole sequence and all cameras (brightness
-  // differences from flicker stay visible); "per_frame" meters every image.
-  std::string auto_exposure = "once";
+  double vignetting = 0.25;    // relative fall-off at the image corner
+  WhiteBalance white_balance = WhiteBalance::kDaylight;  // fixed preset, see color.h
+  Tone tone = Tone::kSrgb;
+  double gamma = 2.2;  // for tone = gamma
+  bool noise = true;   // shot, read noise and PRNU
+  AutoExposure auto_exposure = AutoExposure::kOnce;
   // Auto exposure aims at a tone-mapped mean equal to the encoding of this linear level.
   double auto_exposure_target = 0.18;
   double sensitivity = 1000;  // electrons per unit radiant exposure (auto_exposure: off)
 
-  std::string Check() const;
+  std::string Check() const;  // "" when every option is in its range
 };
+const ParamTable<SensorOptions>& SensorParams();
+const NameTable<Tone>& ToneNames();
+const NameTable<AutoExposure>& AutoExposureNames();
 
 // Linear [0, 1] -> encoded [0, 1] and back.
 double ToneEncode(double linear, const SensorOptions& options);

@@ -15,9 +15,50 @@
 #include "io/rig_io.h"
 #include "renderer/calibration_captures.h"
 #include "renderer/config.h"
+#include "renderer/lighting.h"
 #include "renderer/raw_captures.h"
 
 namespace thirdeye::app {
+namespace {
+
+// One section of a render config: each option with its default, range and doc.
+std::string Section(const std::string& key, const std::vector<ParamSpec>& specs) {
+  std::string out = "\n" + key + ":";
+  for (const auto& s : specs) {
+    std::string range;
+    if (!s.choices.empty()) {
+      for (const auto& c : s.choices) range += (range.empty() ? "" : "|") + c;
+    } else if (s.type != ParamSpec::Type::kBool && s.type != ParamSpec::Type::kString &&
+               (s.min > -1e300 || s.max < 1e300)) {
+      range = RangeText(s);
+      if (s.step > 0) range += " in steps of " + std::to_string(s.step);
+    }
+    out += "\n  " + s.name + " (default " + ParamValueToString(s.default_value) +
+           (range.empty() ? "" : ", " + range) + "): " + s.description;
+  }
+  return out;
+}
+
+// The options of a render config, from the tables that read them.
+std::string RenderOptionHelp() {
+  using namespace render;
+  const auto tubes = LampDefaults(LightingType::kFluorescent, Ballast::kMagnetic);
+  const auto bulbs = LampDefaults(LightingType::kIncandescent, Ballast::kMagnetic);
+  return "Render config options (docs/renderer.md has the scene keys):" +
+         Section("rig", RigParams().Specs(RigSpec{})) +
+         Section("cameras (and cameras.left/right/third)", CameraTimingParams().Specs({})) +
+         Section("sequence", SequenceParams().Specs({})) +
+         Section("quality", IntegratorParams().Specs({})) +
+         Section("sensor", SensorParams().Specs({})) +
+         Section("ground_truth", GroundTruthParams().Specs({})) +
+         Section("lighting", LightingParams().Specs({})) +
+         Section("lighting (fluorescent)", LampParams().Specs(tubes, {"radius_m"})) +
+         Section("lighting (incandescent)",
+                 LampParams().Specs(bulbs, {"ballast", "length_m", "width_m"})) +
+         Section("lighting (daylight)", DaylightParams().Specs({}));
+}
+
+}  // namespace
 
 void AddRenderCommand(CLI::App& app) {
   struct Options {
@@ -45,6 +86,7 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--set", o->sets, "override a config key, e.g. --set rig.width=400 (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->footer(RenderOptionHelp());
   cmd->callback([o] {
     const ConfigMap root = LoadConfigWithOverrides(o->config, o->sets);
     if (root.Has("mode") && root.GetString("mode") == "calibration") {
