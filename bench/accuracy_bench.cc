@@ -153,7 +153,8 @@ std::vector<std::string> Split(const std::string& s) {
   return out;
 }
 
-// The rule of the issue: on the 2003 and 2005 scenes no default may be worse
+// A default tuned on the v2 scenes must not be overfitted to them: on the
+// 2003 and 2005 scenes no default may be worse
 // than sad; gem and lgbs compare against the plain ssd at their window; the
 // semi-dense gcs compares its error over its own estimates.
 struct Verdict {

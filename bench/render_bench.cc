@@ -1,4 +1,4 @@
-// Renderer benchmark and validation on the shipped configs (issue 4):
+// Renderer benchmark and validation on the shipped configs:
 //  - rays per second per thread (primary + shadow + bounce) on the config's scene,
 //    measured on the left view of frame 0 with 1 thread and with all threads;
 //  - seconds per triplet (three views at the config's sample count, sensor, ground truth);

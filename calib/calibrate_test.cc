@@ -32,7 +32,8 @@ std::vector<double> ParamErrors(const CameraResult& est, const Camera& cam, cons
   return e;
 }
 
-// The accuracy targets on a capture session like a rendered one:
+// The calibration accuracy targets (docs/calibration.md) on a capture session
+// like a rendered one:
 // 60 board poses, 1280x960 sensors, a 12x9 board, radial distortion.
 TEST(CalibrateRig, RecoversSyntheticThreeCameraRig) {
   const SyntheticRig rig(60, 2, /*tangential=*/false, 12, 9);

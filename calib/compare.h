@@ -1,6 +1,6 @@
 // How far a calibrated rig is from a known one (the renderer's rig_true.yaml,
 // a synthetic truth): per camera, the intrinsics, distortion and pose errors
-// in the units the targets use.
+// in the units the calibration targets of docs/calibration.md use.
 #pragma once
 
 #include <array>

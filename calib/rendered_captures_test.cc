@@ -98,7 +98,8 @@ TEST(RenderedCaptures, CalibrationRecoversTheRenderedRig) {
     // ... and bounded in absolute terms for this reduced set (16 captures at
     // 400x300, one sample per pixel: fx within +0.20 %, principal point within
     // 1.2 px, rotation within 0.09 deg when written; the SB corners alone gave
-    // +0.29 %, 1.5 px and 0.20 deg). The full set meets the targets.
+    // +0.29 %, 1.5 px and 0.20 deg). The full set meets the
+    // calibration targets in docs/calibration.md's table.
     EXPECT_LT(std::abs(e.fx_rel), 3e-3);
     EXPECT_LT(std::abs(e.fy_rel), 3e-3);
     EXPECT_LT(std::hypot(e.cx_px, e.cy_px), 1.8);

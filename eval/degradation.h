@@ -26,7 +26,8 @@ struct DegradedMap {
   cv::Mat disparity;
 };
 
-// The standard ladder of issue 3: ground truth, + Gaussian noise of 0.5, 1 and
+// The standard ladder, from perfect to useless, along which a metric must
+// fall monotonically to be trusted: ground truth, + Gaussian noise of 0.5, 1 and
 // 2 px, 10 % outliers over [0, max_disparity], all zeros. NaN in the ground
 // truth stays NaN (unknown), except in the all-zero map.
 std::vector<DegradedMap> DegradationLadder(const cv::Mat& ground_truth, double max_disparity,

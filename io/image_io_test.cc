@@ -71,7 +71,7 @@ TEST(Pfm, TruncatedFileIsAClearError) {
   }
 }
 
-// Hardening (issue 10): a 20-byte file whose header claims 65536x65536
+// A 20-byte file whose header claims 65536x65536
 // colour pixels is rejected from its size, before 48 GB are allocated.
 TEST(Pfm, HeaderClaimingMorePixelsThanTheFileHoldsIsRejectedBeforeAllocating) {
   const std::string dir = testing::TempDir("pfmhuge");
@@ -89,7 +89,7 @@ TEST(Pfm, HeaderClaimingMorePixelsThanTheFileHoldsIsRejectedBeforeAllocating) {
   EXPECT_THROW(ReadPfm(dir + "/eof.pfm"), InputError);
 }
 
-// Hardening (issue 10): images are read row by row, which must give the
+// Images are read row by row, which must give the
 // same pixels as the whole-image path for grey, colour, 16-bit and truncated files.
 TEST(ImageIo, RowByRowReadingMatchesWhatWasWritten) {
   const std::string dir = testing::TempDir("rowread");

@@ -109,7 +109,7 @@ TEST(RigIo, BadRigsAreErrorsNamingLineAndKey) {
   EXPECT_NE(err.find("version"), std::string::npos) << err;
 }
 
-// Hardening (issue 10): a size that only fits in 64 bits must not be
+// A size that only fits in 64 bits must not be
 // narrowed to a plausible int (2^32 + 80 would read as 80).
 // A long quoted camera name once parsed, was written, and then could not be
 // read back (yaml-cpp's 1024-character limit on quoted keys).
@@ -136,7 +136,7 @@ TEST(RigIo, ImageSizeBeyondIntIsAnErrorNotTruncated) {
   }
 }
 
-// Hardening (issue 10): YAML allows lists and mappings as keys; they used to
+// YAML allows lists and mappings as keys; they used to
 // escape as yaml-cpp's bad-conversion exception, naming no file or line.
 TEST(RigIo, NonScalarKeysAreInputErrorsNamingFileAndLine) {
   const std::string text = "thirdeye_rig: 1\ncameras:\n  [left, right]: {width: 8}\n";

@@ -86,7 +86,7 @@ TEST(TripletDirectory, MissingPiecesAreClearErrors) {
   }
 }
 
-// Hardening (issue 10): a disparity range from frame.yaml or the ground
+// A disparity range from frame.yaml or the ground
 // truth is checked against the image before it is converted to int (a value
 // like 1e300 made the conversion undefined).
 TEST(TripletDirectory, OutlandishDisparityRangesAreErrorsNamingTheKey) {

@@ -140,7 +140,8 @@ TEST(BeliefPropagationMiddlebury, DefaultsMeetTargetsAndPaperConstants) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
   const MatcherRegistry reg = BeliefPropagationRegistry();
   // The defaults (RGB data term): measured 1.89 / 1.38 / 11.20 / 4.74 against
-  // the targets 2.0 / 1.5 / 15 / 12.
+  // the acceptance targets 2.0 / 1.5 / 15 / 12, set against the original
+  // code's figures below.
   const std::map<std::string, double> defaults = {
       {"tsukuba", 1.95}, {"venus", 1.45}, {"teddy", 11.7}, {"cones", 5.2}};
   // The paper's constants on luma (the original code measures 1.97 / 1.16 /
