@@ -1,16 +1,16 @@
 # Benchmarks: Google Benchmark programs (and JSON-writing bench programs)
 # timing thirdeye against peers run in the same process.
-# --- local_bench (sad/shd/ncc vs OpenCV StereoBM on teddy; issue 2) ---
+# --- local_bench (sad/shd/ncc vs OpenCV StereoBM on teddy) ---
 if(TARGET thirdeye_matchers)
   add_executable(local_bench local_bench.cc)
   target_link_libraries(local_bench PRIVATE thirdeye_matchers thirdeye_io benchmark::benchmark
                         thirdeye_warnings)
 endif()
 # --- end local_bench ---
-# --- segment_bench (sfa, msa vs sad on Middlebury v2; issue 8) ---
+# --- segment_bench (sfa, msa vs sad on Middlebury v2) ---
 if(TARGET thirdeye_matchers AND TARGET thirdeye_io)
   add_executable(segment_bench segment_bench.cc)
-  target_link_libraries(segment_bench PRIVATE thirdeye_matchers thirdeye_io CLI11::CLI11 fmt::fmt
+  target_link_libraries(segment_bench PRIVATE thirdeye_matchers thirdeye_io thirdeye_eval CLI11::CLI11 fmt::fmt
                         nlohmann_json::nlohmann_json thirdeye_warnings)
 endif()
 # --- end segment_bench ---
@@ -21,31 +21,31 @@ if(TARGET thirdeye_eval AND TARGET thirdeye_matchers)
   target_link_libraries(eval_validation PRIVATE thirdeye_eval thirdeye_matchers thirdeye_warnings)
 endif()
 # --- end eval validation ----------------------------------------------------
-# --- render_bench (renderer: rays/s, seconds per triplet, memory, validation; issue 4) ---
+# --- render_bench (renderer: rays/s, seconds per triplet, memory, validation) ---
 if(TARGET thirdeye_renderer)
   add_executable(render_bench render_bench.cc)
   target_link_libraries(render_bench PRIVATE thirdeye_renderer CLI11::CLI11
                         nlohmann_json::nlohmann_json thirdeye_warnings)
 endif()
 # --- end render_bench ---
-# --- calib_compare (thirdeye calibration vs OpenCV on the real captures; issue 5) ---
+# --- calib_compare (thirdeye calibration vs OpenCV on the real captures) ---
 if(TARGET thirdeye_calib)
   add_executable(calib_compare calib_compare.cc)
   target_link_libraries(calib_compare PRIVATE thirdeye_calib CLI11::CLI11
                         nlohmann_json::nlohmann_json thirdeye_warnings)
 endif()
 # --- end calib_compare ---
-# --- global_bench (gc, bp, gem, lgbs on Middlebury v2: time, peak memory, accuracy; issue 6) ---
+# --- global_bench (gc, bp, gem, lgbs on Middlebury v2: time, peak memory, accuracy) ---
 if(TARGET thirdeye_matchers AND TARGET thirdeye_io)
   add_executable(global_bench global_bench.cc)
-  target_link_libraries(global_bench PRIVATE thirdeye_matchers thirdeye_io CLI11::CLI11 fmt::fmt
+  target_link_libraries(global_bench PRIVATE thirdeye_matchers thirdeye_io thirdeye_eval CLI11::CLI11 fmt::fmt
                         nlohmann_json::nlohmann_json thirdeye_warnings)
 endif()
 # --- end global_bench ---
-# --- fast_bench (elas, fbs, encc, gcs vs StereoSGBM and QuasiDenseStereo on Middlebury v2; issue 7) ---
+# --- fast_bench (elas, fbs, encc, gcs vs StereoSGBM and QuasiDenseStereo on Middlebury v2) ---
 if(TARGET thirdeye_matchers AND TARGET thirdeye_io)
   add_executable(fast_bench fast_bench.cc)
-  target_link_libraries(fast_bench PRIVATE thirdeye_matchers thirdeye_io
+  target_link_libraries(fast_bench PRIVATE thirdeye_matchers thirdeye_io thirdeye_eval
                         nlohmann_json::nlohmann_json thirdeye_warnings)
 endif()
 # --- end fast_bench ---

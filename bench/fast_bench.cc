@@ -29,6 +29,7 @@
 #include "core/parallel.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace {
 
@@ -41,29 +42,18 @@ struct Scores {
   double bad1 = 0, bad05 = 0, density = 0, matched_bad1 = 0;
 };
 
+// Bad > 1 and > 0.5 px non-occluded with holes filled by background; the
+// raw map's density and bad > 1 px over its own estimates.
 Scores Score(const cv::Mat& disparity, const TripletFrame& f) {
   cv::Mat filled = disparity.clone();
   thirdeye::FillHolesByBackground(filled);
-  int n = 0, bad1 = 0, bad05 = 0, matched = 0, matched_bad = 0;
-  for (int y = 0; y < disparity.rows; ++y)
-    for (int x = 0; x < disparity.cols; ++x) {
-      const float gt = f.gt.disparity_left.at<float>(y, x);
-      if (f.gt.nonocc_left.at<uint8_t>(y, x) == 0 || std::isnan(gt)) continue;
-      ++n;
-      const float e = filled.at<float>(y, x);
-      bad1 += !(std::abs(e - gt) <= 1.0f);
-      bad05 += !(std::abs(e - gt) <= 0.5f);
-      const float raw = disparity.at<float>(y, x);
-      if (!std::isnan(raw)) {
-        ++matched;
-        matched_bad += std::abs(raw - gt) > 1.0f;
-      }
-    }
+  const thirdeye::RegionScores full = thirdeye::testing::ScoresAgainstGroundTruth(filled, f).nonocc;
+  const thirdeye::RegionScores raw = thirdeye::testing::ScoresAgainstGroundTruth(disparity, f).nonocc;
   Scores s;
-  s.bad1 = 100.0 * bad1 / n;
-  s.bad05 = 100.0 * bad05 / n;
-  s.density = 100.0 * matched / n;
-  s.matched_bad1 = matched ? 100.0 * matched_bad / matched : 0;
+  s.bad1 = full.bad[1];
+  s.bad05 = full.bad[0];
+  s.density = 100.0 * raw.estimated / raw.pixels;
+  s.matched_bad1 = raw.bad_estimated[1];
   return s;
 }
 

@@ -1,5 +1,5 @@
 // Time, peak memory and accuracy of the global and energy-based matchers (gc,
-// bp, gem, lgbs; issue 6) on the Middlebury v2 evaluation set. Each run is a
+// bp, gem, lgbs) on the Middlebury v2 evaluation set. Each run is a
 // forked child so its peak resident memory (getrusage of the child) is its
 // own; the child reports the resident size just before Match() too, so the
 // matcher's own peak is the difference. Accuracy: % of non-occluded pixels
@@ -61,17 +61,6 @@ const std::map<std::string, Run>& KnownRuns() {
   return runs;
 }
 
-double BadNonocc(const cv::Mat& disparity, const thirdeye::TripletFrame& f) {
-  int64_t n = 0, bad = 0;
-  for (int y = 0; y < disparity.rows; ++y)
-    for (int x = 0; x < disparity.cols; ++x) {
-      if (f.gt.nonocc_left.at<uint8_t>(y, x) != 255) continue;
-      ++n;
-      bad += !(std::abs(disparity.at<float>(y, x) - f.gt.disparity_left.at<float>(y, x)) <= 1.0f);
-    }
-  return n ? 100.0 * bad / n : 0.0;
-}
-
 // Runs one (configuration, scene) in this process and returns its record.
 nlohmann::json RunOne(const Run& run, const std::string& scene_dir, int threads) {
   thirdeye::ThreadLimit limit(threads);
@@ -94,7 +83,7 @@ nlohmann::json RunOne(const Run& run, const std::string& scene_dir, int threads)
   j["cpu_s"] = cpu;
   j["rss_before_match_kib"] = before;
   j["density"] = density;
-  j["bad1_nonocc"] = BadNonocc(d, f);
+  j["bad1_nonocc"] = thirdeye::testing::BadNonocc(d, f);
   return j;
 }
 

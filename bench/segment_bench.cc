@@ -30,6 +30,7 @@
 #include "io/middlebury.h"
 #include "matchers/registry.h"
 #include "matchers/sfa.h"
+#include "matchers/test_util.h"
 
 namespace {
 
@@ -38,19 +39,6 @@ double ProcessCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// % of mask pixels (255) whose disparity is missing or off by more than 1 px.
-double BadPercent(const cv::Mat& disparity, const cv::Mat& gt, const cv::Mat& mask) {
-  int64_t counted = 0, bad = 0;
-  for (int y = 0; y < gt.rows; ++y)
-    for (int x = 0; x < gt.cols; ++x) {
-      if (mask.at<uint8_t>(y, x) != 255 || !std::isfinite(gt.at<float>(y, x))) continue;
-      ++counted;
-      const float d = disparity.at<float>(y, x);
-      if (!std::isfinite(d) || std::abs(d - gt.at<float>(y, x)) > 1.0f) ++bad;
-    }
-  return counted ? 100.0 * bad / counted : 0.0;
 }
 
 // <prefix>_disp.png (disparity scaled to 0..255), <prefix>_bad.png (white =
@@ -125,7 +113,7 @@ OracleBounds ComputeOracleBounds(const thirdeye::SfaDetails& det, const thirdeye
     for (int y = 0; y < labels.rows; ++y)
       for (int x = 0; x < labels.cols; ++x)
         d.at<float>(y, x) = static_cast<float>(plane_of(labels.at<int>(y, x)).At(x, y));
-    return BadPercent(d, gt, mask);
+    return thirdeye::testing::BadNonocc(d, f);
   };
   // Segments that BP labels worse than the best plane of the set: is the data
   // term of the best plane lower (smoothness pulled it away) or not (the data
@@ -213,8 +201,9 @@ int main(int argc, char** argv) {
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         thirdeye::FillHolesByBackground(r.disparity);
-        const double nonocc = BadPercent(r.disparity, f.gt.disparity_left, f.gt.nonocc_left);
-        const double all = BadPercent(r.disparity, f.gt.disparity_left, f.gt.all_left);
+        const thirdeye::GroundTruthScores scores =
+            thirdeye::testing::ScoresAgainstGroundTruth(r.disparity, f);
+        const double nonocc = scores.nonocc.bad[1], all = scores.all.bad[1];
         if (details && name == "sfa") {
           thirdeye::SfaDetails det;
           thirdeye::SfaMatcher(
@@ -235,7 +224,7 @@ int main(int argc, char** argv) {
               "  details: weight {:.2f}, planes {}, reliable density {:.1f} % bad {:.2f} %, "
               "cheapest-plane bad {:.2f} %\n",
               det.weight, det.num_planes, 100.0 * valid / counted, 100.0 * wrong / valid,
-              BadPercent(det.cheapest_plane, f.gt.disparity_left, f.gt.nonocc_left));
+              thirdeye::testing::BadNonocc(det.cheapest_plane, f));
           const OracleBounds ob = ComputeOracleBounds(det, f);
           fmt::print(
               "  oracle: (a) GT-fitted plane per segment {:.2f} %, (b) best plane of the set "

@@ -23,22 +23,6 @@ cv::Mat Texture(int width, int height, uint32_t seed) {
   return testing::SmoothTexture(width, height, seed);
 }
 
-double BadPercent(const cv::Mat& disparity, const TripletFrame& f, double threshold) {
-  cv::Mat d = disparity.clone();
-  FillHolesByBackground(d);
-  int bad = 0, count = 0;
-  for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      if (f.gt.nonocc_left.at<uint8_t>(y, x) == 0) continue;
-      const float gt = f.gt.disparity_left.at<float>(y, x);
-      if (std::isnan(gt)) continue;
-      ++count;
-      const float e = d.at<float>(y, x);
-      if (std::isnan(e) || std::abs(e - gt) > threshold) ++bad;
-    }
-  return 100.0 * bad / count;
-}
-
 TEST(ElasOptions, PresetsAreValidAndChecked) {
   EXPECT_EQ(ElasOptions::Robotics().Check(), "");
   EXPECT_EQ(ElasOptions::Middlebury().Check(), "");
@@ -108,7 +92,8 @@ TEST(ElasMatcher, TexturedPairUsesSupportPoints) {
   EXPECT_GT(report.triangles, 200);
 }
 
-// The issue's targets (libelas, Middlebury preset: 5.03 / 4.65 / 11.8 / 7.02).
+// libelas's own figures with its Middlebury preset (5.03 / 4.65 / 11.8 / 7.02):
+// a faithful port must reach them.
 TEST(ElasMiddlebury, MeetsTheTargetsOfTheIssue) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
   const std::pair<const char*, double> scenes[] = {
@@ -116,8 +101,9 @@ TEST(ElasMiddlebury, MeetsTheTargetsOfTheIssue) {
   const auto m = MatcherRegistry::Global().Create("elas", {{"preset", "middlebury"}});
   for (const auto& [scene, target] : scenes) {
     const TripletFrame f = OpenMiddleburyV2(root + "/" + scene)->LoadFrame(0);
-    const double bad =
-        BadPercent(m->Match({f.left, f.right, 0, f.max_disparity}).disparity, f, 1.0);
+    cv::Mat d = m->Match({f.left, f.right, 0, f.max_disparity}).disparity;
+    FillHolesByBackground(d);
+    const double bad = testing::BadNonocc(d, f);
     std::printf("elas %s: %.2f %% bad > 1 px nonocc (target %.1f)\n", scene, bad, target);
     EXPECT_LE(bad, target) << scene;
   }

@@ -14,6 +14,7 @@
 #include "core/testing.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace thirdeye {
 namespace {
@@ -152,20 +153,6 @@ TEST(EnccRegistry, RangeDeterminismAndOptions) {
   EXPECT_THROW(MatcherRegistry::Global().Create("encc", {{"window", "8"}}), InputError);
 }
 
-// Share of non-occluded pixels off by more than `threshold`, holes filled.
-double BadPercent(cv::Mat d, const TripletFrame& f, double threshold) {
-  FillHolesByBackground(d);
-  int bad = 0, count = 0;
-  for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      const float gt = f.gt.disparity_left.at<float>(y, x);
-      if (f.gt.nonocc_left.at<uint8_t>(y, x) == 0 || std::isnan(gt)) continue;
-      ++count;
-      if (!(std::abs(d.at<float>(y, x) - gt) <= threshold)) ++bad;
-    }
-  return 100.0 * bad / count;
-}
-
 TEST(EnccMiddlebury, BeatsNccAtHalfPixel) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
   const auto encc = MatcherRegistry::Global().Create("encc");
@@ -173,8 +160,11 @@ TEST(EnccMiddlebury, BeatsNccAtHalfPixel) {
   for (const char* scene : {"tsukuba", "venus", "teddy", "cones"}) {
     const TripletFrame f = OpenMiddleburyV2(root + "/" + scene)->LoadFrame(0);
     const MatchInput in{f.left, f.right, 0, f.max_disparity};
-    const double e = BadPercent(encc->Match(in).disparity, f, 0.5);
-    const double c = BadPercent(ncc->Match(in).disparity, f, 0.5);
+    cv::Mat e_map = encc->Match(in).disparity, c_map = ncc->Match(in).disparity;
+    FillHolesByBackground(e_map);
+    FillHolesByBackground(c_map);
+    const double e = testing::BadNonocc(e_map, f, 0.5);
+    const double c = testing::BadNonocc(c_map, f, 0.5);
     std::printf("%s: encc %.2f %% vs ncc %.2f %% bad > 0.5 px nonocc\n", scene, e, c);
     EXPECT_LT(e, c) << scene;
   }

@@ -13,6 +13,7 @@
 #include "core/testing.h"
 #include "io/middlebury.h"
 #include "matchers/registry.h"
+#include "matchers/test_util.h"
 
 namespace thirdeye {
 namespace {
@@ -131,15 +132,7 @@ TEST(FbsMiddlebury, MeetsTheTargetsOfTheIssue) {
     const TripletFrame f = OpenMiddleburyV2(root + "/" + scene)->LoadFrame(0);
     cv::Mat d = m->Match({f.left, f.right, 0, f.max_disparity}).disparity;
     FillHolesByBackground(d);
-    int bad = 0, n = 0;
-    for (int y = 0; y < d.rows; ++y)
-      for (int x = 0; x < d.cols; ++x) {
-        const float gt = f.gt.disparity_left.at<float>(y, x);
-        if (f.gt.nonocc_left.at<uint8_t>(y, x) == 0 || std::isnan(gt)) continue;
-        ++n;
-        bad += !(std::abs(d.at<float>(y, x) - gt) <= 1);
-      }
-    const double percent = 100.0 * bad / n;
+    const double percent = testing::BadNonocc(d, f);
     std::printf("fbs %s: %.2f %% bad > 1 px nonocc (target %.1f)\n", scene, percent, target);
     EXPECT_LE(percent, target) << scene;
   }

@@ -93,23 +93,15 @@ struct SemiDense {
   double density = 0, matched_bad1 = 0;
 };
 
+// Density and bad > 1 px over the estimated pixels, both over the non-occluded region.
 SemiDense Evaluate(const cv::Mat& d, const TripletFrame& f) {
-  int n = 0, matched = 0, bad = 0;
-  for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      const float gt = f.gt.disparity_left.at<float>(y, x);
-      if (f.gt.nonocc_left.at<uint8_t>(y, x) == 0 || std::isnan(gt)) continue;
-      ++n;
-      if (std::isnan(d.at<float>(y, x))) continue;
-      ++matched;
-      bad += std::abs(d.at<float>(y, x) - gt) > 1;
-    }
-  return {100.0 * matched / n, matched ? 100.0 * bad / matched : 100.0};
+  const RegionScores s = testing::ScoresAgainstGroundTruth(d, f).nonocc;
+  return {100.0 * s.estimated / s.pixels, s.estimated ? s.bad_estimated[1] : 100.0};
 }
 
-// The target: at equal or higher density than opencv_contrib's
-// QuasiDenseStereo, fewer bad matches. The growth-with-uniqueness variant
-// with a 7x7 window is the configuration that reaches QDS's density.
+// A semi-dense matcher is only worth having if, at equal or higher density
+// than opencv_contrib's QuasiDenseStereo, it makes fewer bad matches. The growth-with-uniqueness
+// variant with a 7x7 window is the configuration that reaches QDS's density.
 TEST(GcsMiddlebury, DenserAndMoreAccurateThanQuasiDenseStereo) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
   const auto gcs = MatcherRegistry::Global().Create(

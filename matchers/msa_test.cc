@@ -117,12 +117,10 @@ TEST(Msa, MarksHalfOcclusions) {
   EXPECT_GE(square_good, 0.9 * 32 * 42);
 }
 
-double BadNonocc(const cv::Mat& disparity, const TripletFrame& f) {
-  return testing::BadPercent(disparity, f.gt.disparity_left, f.gt.nonocc_left);
-}
 
 // Middlebury v2, % bad > 1 px non-occluded after filling holes by background.
-// The issue asks for better than sad on every scene: each scene asserts that,
+// A segment-based matcher must beat sad on every scene to earn its cost: each
+// scene asserts that,
 // and today's figure with a small margin (measured 3.94 / 1.39 / 8.35 / 4.58;
 // sad 5.65 / 2.16 / 10.69 / 5.01).
 class MsaMiddlebury : public ::testing::TestWithParam<std::pair<const char*, double>> {};
@@ -137,10 +135,10 @@ TEST_P(MsaMiddlebury, BadPixelsBelowSadAndAtMost) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   FillHolesByBackground(r.disparity);
-  const double bad = BadNonocc(r.disparity, f);
+  const double bad = testing::BadNonocc(r.disparity, f);
   MatchResult sad = MatcherRegistry::Global().Create("sad")->Match(input);
   FillHolesByBackground(sad.disparity);
-  const double sad_bad = BadNonocc(sad.disparity, f);
+  const double sad_bad = testing::BadNonocc(sad.disparity, f);
   RecordProperty("bad_nonocc", std::to_string(bad));
   std::cout << scene << ": msa bad nonocc " << bad << " % in " << seconds << " s (sad " << sad_bad
             << " %)\n";

@@ -185,9 +185,6 @@ TEST(Sfa, SamplingInsensitiveCostKeepsSlantUnderLowCap) {
   EXPECT_LT(plain, insensitive);
 }
 
-double BadNonocc(const cv::Mat& disparity, const TripletFrame& f) {
-  return testing::BadPercent(disparity, f.gt.disparity_left, f.gt.nonocc_left);
-}
 
 // Middlebury v2, % bad > 1 px on non-occluded pixels, holes filled by
 // background, over the published search ranges. The targets are
@@ -205,7 +202,7 @@ TEST_P(SfaMiddlebury, BadPixelsAtMost) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   FillHolesByBackground(r.disparity);
-  const double bad = BadNonocc(r.disparity, f);
+  const double bad = testing::BadNonocc(r.disparity, f);
   RecordProperty("bad_nonocc", std::to_string(bad));
   RecordProperty("seconds", std::to_string(seconds));
   std::cout << scene << ": sfa bad nonocc " << bad << " % in " << seconds << " s\n";

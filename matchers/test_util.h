@@ -12,6 +12,8 @@
 #include <string>
 
 #include "core/disparity_ops.h"
+#include "core/error.h"
+#include "eval/ground_truth.h"
 #include "io/middlebury.h"
 #include "matchers/matcher.h"
 
@@ -63,18 +65,21 @@ inline std::map<std::string, std::string> PlainSsdParams(int window) {
           {"subpixel", "false"}};
 }
 
-// Percent of the pixels set in `mask` whose disparity is missing or off the
-// ground truth by more than `threshold` (the Middlebury bad-pixel rate).
-inline double BadPercent(const cv::Mat& disparity, const cv::Mat& gt, const cv::Mat& mask,
-                         double threshold = 1.0) {
-  int64_t bad = 0, n = 0;
-  for (int y = 0; y < disparity.rows; ++y)
-    for (int x = 0; x < disparity.cols; ++x) {
-      if (!mask.at<uchar>(y, x)) continue;
-      ++n;
-      bad += !(std::abs(disparity.at<float>(y, x) - gt.at<float>(y, x)) <= threshold);
-    }
-  return n ? 100.0 * bad / n : 0.0;
+// The evaluation library's Middlebury scores of `disparity` against the
+// frame's ground truth and masks (eval/ground_truth.h), holes left as they are.
+inline GroundTruthScores ScoresAgainstGroundTruth(const cv::Mat& disparity, const TripletFrame& f) {
+  return ScoreAgainstGroundTruth(disparity, f.gt.disparity_left, MakeEvaluationMasks(f.gt, {}));
+}
+
+// Percent of the non-occluded pixels whose disparity is missing or off the
+// ground truth by more than `threshold`, one of kBadThresholds (the
+// Middlebury bad-pixel rate).
+inline double BadNonocc(const cv::Mat& disparity, const TripletFrame& f, double threshold = 1.0) {
+  const GroundTruthScores s = ScoresAgainstGroundTruth(disparity, f);
+  for (size_t i = 0; i < kBadThresholds.size(); ++i)
+    if (kBadThresholds[i] == threshold) return s.nonocc.bad[i];
+  THIRDEYE_CHECK_MSG(false, "no bad-pixel rate for this threshold");
+  return 0;
 }
 
 // The study's protocol on a Middlebury v2 scene: match over [0, max], fill
@@ -83,7 +88,7 @@ inline double MiddleburyV2BadNonocc(const Matcher& m, const TripletFrame& f,
                                     double threshold = 1.0) {
   cv::Mat d = m.Match({f.left, f.right, f.min_disparity, f.max_disparity}).disparity;
   FillHolesByBackground(d);
-  return BadPercent(d, f.gt.disparity_left, f.gt.nonocc_left, threshold);
+  return BadNonocc(d, f, threshold);
 }
 inline double MiddleburyV2BadNonocc(const Matcher& m, const std::string& scene_dir,
                                     double threshold = 1.0) {
