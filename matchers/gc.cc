@@ -23,7 +23,7 @@ namespace {
 // max-flow is exact on integers, and lambda = K / 5 keeps some precision.
 // 4 for L2 (at most 4 * 30^2), 16 for L1 (at most 16 * 30), both exact on
 // half-pixel intensity steps.
-int CostScale(const std::string& data_cost) { return data_cost == "l2" ? 4 : 16; }
+int CostScale(GraphCutDataCost data_cost) { return data_cost == GraphCutDataCost::kL2 ? 4 : 16; }
 constexpr int kInfinity = std::numeric_limits<int>::max() / 8;
 constexpr int16_t kOccluded = -1;
 // Half-side of the same-label patch whose summed costs place the sub-pixel
@@ -327,7 +327,7 @@ class KzProblem {
     right_ = rv;
     channels_ = ch;
     const int cut = static_cast<int>(std::lround(2 * o_.cutoff));
-    const bool l2 = o_.data_cost == "l2";
+    const bool l2 = o_.data_cost == GraphCutDataCost::kL2;
     cost_.assign(static_cast<size_t>(w_) * h_ * nd_, 0);
     ParallelFor(0, h_, [&](int64_t y) {
       for (int x = 0; x < w_; ++x) {
@@ -445,7 +445,9 @@ const ParamTable<GraphCutOptions>& GraphCutParams() {
   using O = GraphCutOptions;
   static const auto table =
       ParamTable<O>()
-          .Add(&O::moves, "moves", {"expansion", "swap"},
+          .Add(&O::moves, "moves",
+               NameTable<GraphCutMoves>{{GraphCutMoves::kExpansion, "expansion"},
+                                        {GraphCutMoves::kSwap, "swap"}},
                "alpha-expansion (the paper) or alpha-beta swap moves")
           .Add(&O::max_iterations, "max_iterations", {1, 100},
                "maximum sweeps over all moves (stops earlier when none lowers the energy; "
@@ -458,7 +460,9 @@ const ParamTable<GraphCutOptions>& GraphCutParams() {
                "automatic (K / 5)")
           .Add(&O::edge_threshold, "edge_threshold", {0, 255},
                "intensity difference from which a neighbour pair is an edge")
-          .Add(&O::data_cost, "data_cost", {"l1", "l2"},
+          .Add(&O::data_cost, "data_cost",
+               NameTable<GraphCutDataCost>{{GraphCutDataCost::kL1, "l1"},
+                                           {GraphCutDataCost::kL2, "l2"}},
                "L1 or squared truncated Birchfield-Tomasi distance")
           .Add(&O::cutoff, "cutoff", {1, 255}, "truncation of the intensity distance")
           .Add(&O::subpixel_neighbours, "subpixel_neighbours", {2, 4, 2},
@@ -512,7 +516,7 @@ MatchResult GraphCutMatcher::Match(const MatchInput& in, GraphCutReport* report)
   // Moves: every label (expansion) or every label pair (swap).
   std::vector<std::pair<int, int>> moves;
   for (int a = in.min_disparity; a <= in.max_disparity; ++a) {
-    if (options_.moves == "expansion") {
+    if (options_.moves == GraphCutMoves::kExpansion) {
       moves.emplace_back(a, -1);
     } else {
       for (int b = a + 1; b <= in.max_disparity; ++b) moves.emplace_back(a, b);

@@ -37,21 +37,25 @@ namespace thirdeye {
 
 class MatcherRegistry;
 
+// kExpansion: alpha-expansion moves (the paper); kSwap: moves on the
+// assignments of two disparities alpha and beta at a time (any of them may
+// switch on or off). Swaps cannot move a pixel whose target right pixel is
+// held by a third disparity, so they reach poorer minima than expansions.
+enum class GraphCutMoves { kExpansion, kSwap };
+// The data term on the truncated Birchfield-Tomasi distance: L1 or squared.
+enum class GraphCutDataCost { kL1, kL2 };
+
 struct GraphCutOptions {
-  // "expansion": alpha-expansion moves (the paper); "swap": moves on the
-  // assignments of two disparities alpha and beta at a time (any of them may
-  // switch on or off). Swaps cannot move a pixel whose target right pixel is
-  // held by a third disparity, so they reach poorer minima than expansions.
-  std::string moves = "expansion";
+  GraphCutMoves moves = GraphCutMoves::kExpansion;
   // Sweeps over all labels (or label pairs); stops earlier when a sweep
   // accepts no move. Kolmogorov's code caps at 4; on Middlebury v2 the
   // energy after 2 sweeps is within 0.03 % of that after 4, the accuracy the
   // same (bench/global_bench: run gc4), at half the time.
   int max_iterations = 2;
-  double occlusion_cost = 0;     // K in intensity units; 0 = automatic
-  double smoothness = 0;         // lambda; 0 = automatic (K / 5)
-  int edge_threshold = 8;        // intensity step that makes lambda2 apply
-  std::string data_cost = "l2";  // "l1" or "l2" on the truncated distance
+  double occlusion_cost = 0;  // K in intensity units; 0 = automatic
+  double smoothness = 0;      // lambda; 0 = automatic (K / 5)
+  int edge_threshold = 8;     // intensity step that makes lambda2 apply
+  GraphCutDataCost data_cost = GraphCutDataCost::kL2;
   // Neighbours whose half-way intensities span the Birchfield-Tomasi
   // interval: 2 (left and right, as Birchfield & Tomasi) or 4 (also above and
   // below, as Kolmogorov's code described in IPOL 2014: tolerates small

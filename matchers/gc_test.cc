@@ -41,14 +41,14 @@ bool SameMaps(const cv::Mat& a, const cv::Mat& b) {
 
 TEST(GraphCut, RecoversConstantShiftWithLeftBorderOccluded) {
   const MatcherRegistry reg = GraphCutRegistry();
-  for (const char* moves : {"expansion", "swap"}) {
+  for (GraphCutMoves moves : {GraphCutMoves::kExpansion, GraphCutMoves::kSwap}) {
     for (int channels : {1, 3}) {
       cv::Mat left, right;
       ShiftedPair(6, channels, &left, &right);
       // On i.i.d. noise, intervals spanned by four neighbours cover much of
       // the range, so K is small and the data term weak (expansions still
       // recover the shift); swaps are checked with the two-neighbour intervals.
-      const bool swap = std::string(moves) == "swap";
+      const bool swap = moves == GraphCutMoves::kSwap;
       GraphCutReport report;
       const MatchResult r = GraphCutMatcher(GraphCutOptions{.moves = moves,
                                                             .subpixel_neighbours = swap ? 2 : 4,
@@ -60,7 +60,8 @@ TEST(GraphCut, RecoversConstantShiftWithLeftBorderOccluded) {
       // Swap moves change only two labels at a time and pixels at a third
       // label block them through uniqueness: they find poorer minima.
       const double share = swap ? 0.3 : 0.99;
-      EXPECT_GE(correct, share * left.rows * (left.cols - 6)) << moves << " " << channels;
+      EXPECT_GE(correct, share * left.rows * (left.cols - 6))
+          << (swap ? "swap" : "expansion") << " " << channels;
       // The first 6 columns have no match in the right image: occluded or any
       // visible disparity (x - d >= 0), never an impossible one.
       for (int y = 0; y < left.rows; ++y)
@@ -74,7 +75,8 @@ TEST(GraphCut, RecoversConstantShiftWithLeftBorderOccluded) {
         EXPECT_LE(report.energies[i], report.energies[i - 1]);
       EXPECT_LT(report.energies.back(), report.energies.front());
       // The energy tracked through the cuts is the energy of the final labels.
-      EXPECT_EQ(report.energies.back(), report.recomputed_energy) << moves << " " << channels;
+      EXPECT_EQ(report.energies.back(), report.recomputed_energy)
+          << (swap ? "swap" : "expansion") << " " << channels;
       EXPECT_GT(report.occlusion_cost, 0);
       EXPECT_NEAR(report.smoothness, report.occlusion_cost / 5, 0.25);
     }
@@ -111,7 +113,7 @@ TEST(GraphCut, RejectsBadOptions) {
   const MatcherRegistry reg = GraphCutRegistry();
   EXPECT_THROW(reg.Create("gc", {{"moves", "jump"}}), InputError);
   EXPECT_THROW(reg.Create("gc", {{"max_iterations", "0"}}), InputError);
-  EXPECT_FALSE(GraphCutOptions{.data_cost = "l3"}.Check().empty());
+  EXPECT_THROW(reg.Create("gc", {{"data_cost", "l3"}}), InputError);
   EXPECT_FALSE(GraphCutOptions{.occlusion_cost = -1}.Check().empty());
   EXPECT_FALSE(GraphCutOptions{.subpixel_neighbours = 3}.Check().empty());
   EXPECT_THROW(reg.Create("gc", {{"subpixel_neighbours", "3"}}), InputError);
