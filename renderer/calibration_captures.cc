@@ -105,7 +105,6 @@ CalibrationCaptureConfig ParseCalibrationConfig(const ConfigMap& root) {
   c.max_tilt_deg = root.GetDouble("max_tilt_deg", c.max_tilt_deg);
   c.supersample = static_cast<int>(root.GetInt("supersample", c.supersample));
   c.exposure = root.GetDouble("exposure", c.exposure);
-  c.sensor.auto_exposure = AutoExposure::kOff;
   c.sensor.vignetting = 0.15;
   if (auto s = root.GetOptionalMap("sensor")) c.sensor = ParseSensorOptions(*s);
   root.RejectUnknownKeys();

@@ -523,9 +523,4 @@ bool IrradianceCache::Lookup(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
   return true;
 }
 
-size_t IrradianceCache::MemoryBytes() const {
-  return values_.size() * sizeof(Rgb) + cells_.size() * sizeof(Cell) +
-         index_.size() * (sizeof(uint64_t) + sizeof(int) + 16);
-}
-
 }  // namespace thirdeye::render

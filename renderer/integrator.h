@@ -153,8 +153,6 @@ class IrradianceCache {
   bool Lookup(const Eigen::Vector3f& p, const Eigen::Vector3f& n, Rgb* per_light) const;
 
   size_t NumCells() const { return index_.size(); }
-  int num_lights() const { return nl_; }
-  size_t MemoryBytes() const;
 
  private:
   uint64_t Key(int ix, int iy, int iz, int cls) const;
