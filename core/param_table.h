@@ -161,12 +161,15 @@ class ParamTable {
     }
   }
 
-  // "name=value ..." in table order, as ParamSet::ToString prints the same values.
+  // "name=value ..." in table order, as ParamSet::ToString prints the same
+  // values (a renamed parameter under its old name, as job keys spell it).
   std::string Print(const Options& options, const std::vector<std::string>& without = {}) const {
     std::string out;
-    for (const auto& e : entries_)
-      if (!Contains(without, e.spec.name))
-        out += (out.empty() ? "" : " ") + e.spec.name + "=" + ParamValueToString(e.get(options));
+    for (const auto& e : entries_) {
+      if (Contains(without, e.spec.name)) continue;
+      const std::string& key = e.spec.old_name.empty() ? e.spec.name : e.spec.old_name;
+      out += (out.empty() ? "" : " ") + key + "=" + ParamValueToString(e.get(options));
+    }
     return out;
   }
 

@@ -90,6 +90,9 @@ TEST(ParamSet, AnOldNameIsSetWithAWarningAndKeepsItsSpellingInKeys) {
       << log.text();
   // Job keys are ToString: runs recorded under the old name still match.
   EXPECT_EQ(p.ToString(), "count=3 level=0.5 lag=0.75 on=true");
+  Lamp lamp;
+  LampParams().Read(p, &lamp);
+  EXPECT_EQ(LampParams().Print(lamp), p.ToString());
 }
 
 }  // namespace
