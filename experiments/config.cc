@@ -14,21 +14,16 @@ namespace fs = std::filesystem;
 
 namespace thirdeye::experiments {
 
-std::string ToString(SourceKind kind) {
-  switch (kind) {
-    case SourceKind::kRender:
-      return "render";
-    case SourceKind::kSynthetic:
-      return "synthetic";
-    case SourceKind::kTripletDir:
-      return "triplet_dir";
-    case SourceKind::kTsukuba:
-      return "tsukuba";
-    case SourceKind::kBooks2005:
-      return "books2005";
-  }
-  return "?";
+const NameTable<SourceKind>& SourceKindNames() {
+  static const NameTable<SourceKind> names = {{SourceKind::kRender, "render"},
+                                              {SourceKind::kSynthetic, "synthetic"},
+                                              {SourceKind::kTripletDir, "triplet_dir"},
+                                              {SourceKind::kTsukuba, "tsukuba"},
+                                              {SourceKind::kBooks2005, "books2005"}};
+  return names;
 }
+
+std::string ToString(SourceKind kind) { return NameOf(SourceKindNames(), kind); }
 
 namespace {
 
@@ -70,14 +65,13 @@ std::string ResolveDataRoot(const ConfigMap& root, const LoadOptions& options,
 
 SourceKind ParseSourceKind(const ConfigMap& c) {
   const std::string s = c.GetString("source", c.Has("render") ? "render" : "");
-  if (s == "render") return SourceKind::kRender;
-  if (s == "synthetic") return SourceKind::kSynthetic;
-  if (s == "triplet_dir") return SourceKind::kTripletDir;
-  if (s == "tsukuba") return SourceKind::kTsukuba;
-  if (s == "books2005") return SourceKind::kBooks2005;
+  std::string accepted;
+  for (const auto& [kind, name] : SourceKindNames()) {
+    if (name == s) return kind;
+    accepted += (accepted.empty() ? "" : ", ") + name;
+  }
   if (s.empty()) c.Fail("source", "a case needs `render: FILE` or `source: KIND`");
-  c.Fail("source", "unknown source '" + s +
-                       "'; accepted: render, synthetic, triplet_dir, tsukuba, books2005");
+  c.Fail("source", "unknown source '" + s + "'; accepted: " + accepted);
 }
 
 CaseSpec ParseCase(const ConfigMap& c, const fs::path& config_dir, const std::string& data_root) {

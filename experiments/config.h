@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/param_table.h"
 #include "eval/maps.h"
 
 namespace thirdeye::experiments {
@@ -21,6 +22,8 @@ enum class SourceKind {
   kTsukuba,     // Middlebury 2001 Tsukuba, one frame per view selection
   kBooks2005,   // Middlebury 2005 Books, one frame per exposure/illumination selection
 };
+// Their names in configs and plans: render, synthetic, triplet_dir, tsukuba, books2005.
+const NameTable<SourceKind>& SourceKindNames();
 std::string ToString(SourceKind kind);
 
 // One frame of a Middlebury case: the view selection, as key=value text

@@ -419,9 +419,8 @@ namespace {
 using StringMap = std::map<std::string, std::string>;
 
 SourceKind ParseSourceKind(const std::string& s) {
-  for (const SourceKind k : {SourceKind::kRender, SourceKind::kSynthetic, SourceKind::kTripletDir,
-                             SourceKind::kTsukuba, SourceKind::kBooks2005})
-    if (ToString(k) == s) return k;
+  for (const auto& [kind, name] : SourceKindNames())
+    if (name == s) return kind;
   throw InputError("unknown source '" + s + "'");
 }
 
