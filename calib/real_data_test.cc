@@ -74,8 +74,8 @@ TEST(RealData, OpenCVStereoPairBeatsStereoCalibrate) {
   EXPECT_EQ(same.num_outliers, 0);
   EXPECT_LE(same.cameras[0].rms_px, cv_left + 1e-4);
   EXPECT_LE(same.cameras[1].rms_px, cv_right + 1e-4);
-  // The default (outlier rejection) must keep every camera's RMS per point
-  // within 0.25 px over its inliers, the accuracy the session's corners allow.
+  // With the default outlier rejection, every camera's RMS per point over its
+  // inliers stays within 0.25 px.
   const CalibrationResult res = CalibrateRig(loaded.data, {});
   std::printf(
       "with rejection: thirdeye RMS per point left %.4f right %.4f px over inliers, %.4f "

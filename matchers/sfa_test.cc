@@ -185,10 +185,9 @@ TEST(Sfa, SamplingInsensitiveCostKeepsSlantUnderLowCap) {
   EXPECT_LT(plain, insensitive);
 }
 
-
 // Middlebury v2, % bad > 1 px on non-occluded pixels, holes filled by
-// background, over the published search ranges. The targets are
-// 2.0 / 1.0 / 8.0 / 5.0 (paper: 1.11 / 0.10 / 4.22 / 2.48); measured 1.54 /
+// background, over the published search ranges. The acceptance targets are
+// 2.0 / 1.0 / 8.0 / 5.0, above the paper's 1.11 / 0.10 / 4.22 / 2.48; measured 1.54 /
 // 0.51 / 6.43 / 2.96, asserted with a small margin.
 class SfaMiddlebury : public ::testing::TestWithParam<std::pair<const char*, double>> {};
 
