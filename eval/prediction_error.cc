@@ -23,35 +23,22 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-template <typename Enum>
-struct Named {
-  Enum value;
-  const char* name;
-};
-constexpr Named<WarpVariant> kVariants[] = {{WarpVariant::kInverse, "inverse"},
-                                            {WarpVariant::kForward, "forward"}};
-constexpr Named<Comparison> kComparisons[] = {{Comparison::kSad, "sad"},
-                                              {Comparison::kZncc, "zncc"},
-                                              {Comparison::kCensus, "census"},
-                                              {Comparison::kGainSad, "gain_sad"}};
-constexpr Named<WindowWarp> kWindowWarps[] = {{WindowWarp::kPerPixel, "per_pixel"},
-                                              {WindowWarp::kTranslated, "translated"}};
-constexpr Named<ColorMode> kColors[] = {{ColorMode::kLuma, "luma"}, {ColorMode::kRgb, "rgb"}};
-constexpr Named<PixelSet> kPixelSets[] = {
+const NameTable<WarpVariant> kVariants = {{WarpVariant::kInverse, "inverse"},
+                                          {WarpVariant::kForward, "forward"}};
+const NameTable<Comparison> kComparisons = {{Comparison::kSad, "sad"},
+                                            {Comparison::kZncc, "zncc"},
+                                            {Comparison::kCensus, "census"},
+                                            {Comparison::kGainSad, "gain_sad"}};
+const NameTable<WindowWarp> kWindowWarps = {{WindowWarp::kPerPixel, "per_pixel"},
+                                            {WindowWarp::kTranslated, "translated"}};
+const NameTable<ColorMode> kColors = {{ColorMode::kLuma, "luma"}, {ColorMode::kRgb, "rgb"}};
+const NameTable<PixelSet> kPixelSets = {
     {PixelSet::kAll, "all"}, {PixelSet::kVisibleThird, "visible_third"}, {PixelSet::kMask, "mask"}};
-constexpr Named<ToleranceUnit> kUnits[] = {{ToleranceUnit::kMeanPerPixel, "mean"},
-                                           {ToleranceUnit::kWindowSum, "sum"}};
-constexpr Named<WindowPolicy> kPolicies[] = {{WindowPolicy::kDefinedOnly, "defined_only"},
-                                             {WindowPolicy::kRequireFull, "require_full"},
-                                             {WindowPolicy::kBlackFill, "black_fill"}};
-
-template <typename Enum, size_t N>
-std::string NameOf(const Named<Enum> (&table)[N], Enum v) {
-  for (const auto& e : table)
-    if (e.value == v) return e.name;
-  THIRDEYE_CHECK_MSG(false, "enum value without a name");
-  return "";
-}
+const NameTable<ToleranceUnit> kUnits = {{ToleranceUnit::kMeanPerPixel, "mean"},
+                                         {ToleranceUnit::kWindowSum, "sum"}};
+const NameTable<WindowPolicy> kPolicies = {{WindowPolicy::kDefinedOnly, "defined_only"},
+                                           {WindowPolicy::kRequireFull, "require_full"},
+                                           {WindowPolicy::kBlackFill, "black_fill"}};
 
 bool TranslatedWindows(const PredictionErrorOptions& o) {
   return o.window_warp == WindowWarp::kTranslated && o.variant == WarpVariant::kInverse &&
@@ -641,8 +628,8 @@ class TranslatedWindowSearch {
 
 // The search at every pixel marked in `centres` (value: the best fraction,
 // NaN where no window was defined).
-Comparisons SearchTranslatedWindows(const TranslatedWindowSearch& search,
-                                    const cv::Mat& disparity, const cv::Mat& centres) {
+Comparisons SearchTranslatedWindows(const TranslatedWindowSearch& search, const cv::Mat& disparity,
+                                    const cv::Mat& centres) {
   const int w = disparity.cols, h = disparity.rows;
   Comparisons out;
   out.value = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
@@ -857,7 +844,6 @@ cv::Mat BorderMask(int w, int h, int border) {
   return m;
 }
 
-
 void CheckFrame(const cv::Mat& reference, const cv::Mat& third, const TripletGeometry& g,
                 const PredictionErrorOptions& o) {
   if (auto why = o.Check(); !why.empty()) throw InputError("prediction error options: " + why);
@@ -901,13 +887,6 @@ std::string ToString(WindowPolicy p) { return NameOf(kPolicies, p); }
 
 namespace {
 
-template <typename Enum, size_t N>
-std::vector<std::pair<Enum, std::string>> Pairs(const Named<Enum> (&table)[N]) {
-  std::vector<std::pair<Enum, std::string>> out;
-  for (const auto& e : table) out.emplace_back(e.value, e.name);
-  return out;
-}
-
 // Every option a user sets, declared once; the defaults are the struct's
 // member initializers. The order is that of the job keys: append new entries
 // at the end, OmittedAtDefault when their default keeps the old behaviour.
@@ -915,16 +894,16 @@ const ParamTable<PredictionErrorOptions>& Table() {
   using O = PredictionErrorOptions;
   static const auto table =
       ParamTable<O>()
-          .Add(&O::variant, "variant", Pairs(kVariants),
+          .Add(&O::variant, "variant", kVariants,
                "inverse: warp the third view into the reference (the paper); forward: render "
                "the reference into the third view (Scharstein-Szeliski)")
-          .Add(&O::comparison, "comparison", Pairs(kComparisons),
+          .Add(&O::comparison, "comparison", kComparisons,
                "window comparison of synthesized and real view")
-          .Add(&O::color, "color", Pairs(kColors), "compare luma or the RGB channels")
+          .Add(&O::color, "color", kColors, "compare luma or the RGB channels")
           .Add(&O::window, "window", {1, 99, 2}, "odd side of the square comparison window")
           .Add(&O::tolerance, "tolerance", {0, 1e9},
                "sad/gain_sad: largest error counted accurate (unit: tolerance_unit)")
-          .Add(&O::tolerance_unit, "tolerance_unit", Pairs(kUnits),
+          .Add(&O::tolerance_unit, "tolerance_unit", kUnits,
                "sad/gain_sad: mean = per pixel and channel; sum = summed over the window")
           .Add(&O::zncc_min, "zncc_min", {-1, 1}, "zncc: smallest correlation counted accurate")
           .Add(&O::flat_stddev, "flat_stddev", {0, 255},
@@ -934,10 +913,10 @@ const ParamTable<PredictionErrorOptions>& Table() {
           .Add(&O::census_deadband, "census_deadband", {0, 255},
                "census: neighbours within this of the centre (0..255) count as equal")
           .Add(&O::border, "border", {0, 10000}, "pixels at the image edge that are not counted")
-          .Add(&O::window_policy, "window_policy", Pairs(kPolicies),
+          .Add(&O::window_policy, "window_policy", kPolicies,
                "undefined synthesized pixels in a window: left out (defined_only), make the "
                "centre inaccurate (require_full), or count as black (black_fill)")
-          .Add(&O::pixel_set, "pixels", Pairs(kPixelSets),
+          .Add(&O::pixel_set, "pixels", kPixelSets,
                "counted pixels: all, those visible in the third view by the map's own "
                "z-buffer, or a mask (given in code, with the image)")
           .Add(&O::visibility_tolerance, "visibility_tolerance", {0, 1e6},
@@ -958,7 +937,7 @@ const ParamTable<PredictionErrorOptions>& Table() {
                "informative, census: when > 0, the dead band is this many times the "
                "reference's estimated noise sigma instead")
           .OmittedAtDefault()
-          .Add(&O::window_warp, "window_warp", Pairs(kWindowWarps),
+          .Add(&O::window_warp, "window_warp", kWindowWarps,
                "inverse, census: warp every window pixel by its own disparity (per_pixel), or "
                "compare the third view's window at the centre's prediction (translated)");
   return table;

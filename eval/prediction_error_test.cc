@@ -592,7 +592,7 @@ TEST(PredictionErrorRealData, TsukubaGroundTruthBeatsZeros) {
           .accurate_percent;
   const double zero_paper =
       ComputePredictionError(f.left, f.third, zeros, f.geometry, paper).accurate_percent;
-  // The figures for a plain 3x3 SAD with tolerance 10: 65.6 vs 39.6.
+  // Figures reported for a plain 3x3 SAD with tolerance 10 on this triplet: 65.6 vs 39.6.
   EXPECT_NEAR(gt_paper, 65.6, 1.0);
   EXPECT_NEAR(zero_paper, 39.6, 1.0);
   const PredictionErrorOptions def;

@@ -30,8 +30,9 @@ const ParamTable<SfaOptions>& SfaParams() {
       ParamTable<O>()
           .Add(&O::spatial_radius, "spatial_radius", {1, 100},
                "mean-shift spatial radius hs, pixels")
-          .Add(&O::colour_radius, "colour_radius", {0.1, 255},
+          .Add(&O::color_radius, "color_radius", {0.1, 255},
                "mean-shift colour radius hr, 8-bit units")
+          .RenamedFrom("colour_radius")
           .Add(&O::min_segment_size, "min_segment_size", {1, 1e6},
                "segments smaller than this merge into their most similar neighbour")
           .Add(&O::max_segment_size, "max_segment_size", {0, 1e8},
@@ -63,9 +64,10 @@ const ParamTable<SfaOptions>& SfaParams() {
                "refined planes closer than this (pixels, over their segments) merge")
           .Add(&O::smoothness, "smoothness", {0, 1e6},
                "Potts penalty per shared border pixel between segments of different planes")
-          .Add(&O::colour_sigma, "colour_sigma", {0, 1e6},
-               "the border penalty falls as exp(-mean colour distance / colour_sigma) (0 = "
+          .Add(&O::color_sigma, "color_sigma", {0, 1e6},
+               "the border penalty falls as exp(-mean colour distance / color_sigma) (0 = "
                "border length only)")
+          .RenamedFrom("colour_sigma")
           .Add(&O::bp_iterations, "bp_iterations", {0, 1000}, "belief-propagation sweeps (at most)")
           .Add(&O::fronto_planes, "fronto_planes",
                "add a fronto-parallel plane at every integer disparity to the plane set")
@@ -491,13 +493,13 @@ std::optional<DisparityPlane> FitDisparityPlane(const std::vector<cv::Point3f>& 
   return p;
 }
 
-cv::Mat MeanShiftSegments(const cv::Mat& image, double spatial_radius, double colour_radius,
+cv::Mat MeanShiftSegments(const cv::Mat& image, double spatial_radius, double color_radius,
                           int min_segment_size, int* count) {
   THIRDEYE_CHECK(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3));
   cv::Mat rgb = image;
   if (image.channels() == 1) cv::cvtColor(image, rgb, cv::COLOR_GRAY2RGB);
   cv::Mat filtered;
-  cv::pyrMeanShiftFiltering(rgb, filtered, spatial_radius, colour_radius, 0);
+  cv::pyrMeanShiftFiltering(rgb, filtered, spatial_radius, color_radius, 0);
   const int w = rgb.cols, h = rgb.rows;
   DisjointSets sets(w * h);
   auto same = [&](const cv::Vec3b& a, const cv::Vec3b& b) {
@@ -541,7 +543,7 @@ Segmentation SegmentLeft(const cv::Mat& left, const SfaOptions& o) {
     left.convertTo(left8, CV_8U, 1.0 / 257);
   Segmentation seg;
   seg.labels =
-      MeanShiftSegments(left8, o.spatial_radius, o.colour_radius, o.min_segment_size, &seg.count);
+      MeanShiftSegments(left8, o.spatial_radius, o.color_radius, o.min_segment_size, &seg.count);
   if (o.max_segment_size > 0)
     seg.labels = SplitLargeSegments(seg.labels, seg.count, o.max_segment_size, &seg.count);
   return SegmentationOf(seg.labels, seg.count);
@@ -776,7 +778,7 @@ SegmentGraph BuildGraph(const cv::Mat& labels, int count) {
 }
 
 std::vector<float> BorderPenalties(const cv::Mat& left, const Segmentation& seg,
-                                   const SegmentGraph& g, double smoothness, double colour_sigma) {
+                                   const SegmentGraph& g, double smoothness, double color_sigma) {
   const int count = seg.count;
   std::vector<float> penalty(g.nbr.size());
   const cv::Mat colour = ToFloat255(left);
@@ -796,7 +798,7 @@ std::vector<float> BorderPenalties(const cv::Mat& left, const Segmentation& seg,
             mean[static_cast<size_t>(s) * ch + c] - mean[static_cast<size_t>(g.nbr[e]) * ch + c];
         d2 += diff * diff;
       }
-      const double similarity = colour_sigma > 0 ? std::exp(-std::sqrt(d2) / colour_sigma) : 1;
+      const double similarity = color_sigma > 0 ? std::exp(-std::sqrt(d2) / color_sigma) : 1;
       penalty[e] = static_cast<float>(smoothness * g.border[e] * similarity);
     }
   return penalty;
@@ -958,7 +960,7 @@ MatchResult SfaMatcher::Match(const MatchInput& in, SfaDetails* details) const {
   const std::vector<float> data = sfa::DataTerm(seg.count, planes, segment_cost);
   const sfa::SegmentGraph graph = sfa::BuildGraph(seg.labels, seg.count);
   const std::vector<float> penalty =
-      sfa::BorderPenalties(in.left, seg, graph, o.smoothness, o.colour_sigma);
+      sfa::BorderPenalties(in.left, seg, graph, o.smoothness, o.color_sigma);
   const std::vector<int> label = sfa::BeliefPropagation(graph, data, penalty, nl, o.bp_iterations);
   spdlog::debug("sfa: belief propagation done ({:.2f} s)", elapsed());
   if (details) {

@@ -18,7 +18,7 @@
 // pixels next to a segment border take a neighbouring segment's plane when it
 // matches them better (segments that straddle a depth edge).
 // The defaults that go beyond the paper (cap, unreliable_weight, smoothness,
-// colour_sigma, min_segment_size, border_margin) were chosen on the four
+// color_sigma, min_segment_size, border_margin) were chosen on the four
 // Middlebury v2 scenes they are scored on; there is no held-out set.
 #pragma once
 
@@ -37,10 +37,10 @@ class MatcherRegistry;
 struct SfaOptions {
   // Mean-shift segmentation (EDISON-style parameters of the paper).
   double spatial_radius = 7.0;  // hs, pixels
-  double colour_radius = 6.5;   // hr, 8-bit colour units
+  double color_radius = 6.5;    // hr, 8-bit colour units
   // Smaller regions merge into their most similar neighbour. Small enough that
   // fewer segments straddle depth edges (tsukuba 2.51 % bad at 15, 2.03 at 12,
-  // measured before colour_sigma and unreliable_weight were set).
+  // measured before color_sigma and unreliable_weight were set).
   int min_segment_size = 12;
   int max_segment_size = 0;  // larger regions are split into tiles (0 = never)
 
@@ -85,11 +85,11 @@ struct SfaOptions {
 
   // Belief propagation over segments.
   double smoothness = 4.0;  // Potts penalty per shared border pixel, in cost units
-  // The penalty falls as exp(-colour distance / colour_sigma) between the mean
+  // The penalty falls as exp(-colour distance / color_sigma) between the mean
   // colours of the two segments (0 = border length only): with 50, 1.54 /
   // 0.51 / 6.43 / 2.96 % bad instead of 1.99 / 0.92 / 6.24 / 3.75 with
   // border length only (and smoothness 2).
-  double colour_sigma = 50;
+  double color_sigma = 50;
   int bp_iterations = 40;
 
   // Final per-pixel pass: a pixel within this many pixels of another segment
@@ -107,7 +107,7 @@ struct SfaOptions {
 // most similar neighbour. `image` is 8-bit RGB or grey. Returns CV_32SC1
 // labels 0..count-1 in raster order of first appearance; `count` receives
 // the number of segments.
-cv::Mat MeanShiftSegments(const cv::Mat& image, double spatial_radius, double colour_radius,
+cv::Mat MeanShiftSegments(const cv::Mat& image, double spatial_radius, double color_radius,
                           int min_segment_size, int* count);
 
 // d = a x + b y + c in pixel coordinates of the left image.

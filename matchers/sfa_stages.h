@@ -118,11 +118,11 @@ struct SegmentGraph {
 SegmentGraph BuildGraph(const cv::Mat& labels, int count);
 
 // The Potts penalty of each edge of the graph: smoothness * border length *
-// exp(-distance of the two segments' mean colours in `left` / colour_sigma)
-// (the last factor 1 with colour_sigma 0).
+// exp(-distance of the two segments' mean colours in `left` / color_sigma)
+// (the last factor 1 with color_sigma 0).
 std::vector<float> BorderPenalties(const cv::Mat& left, const Segmentation& seg,
                                    const SegmentGraph& graph, double smoothness,
-                                   double colour_sigma);
+                                   double color_sigma);
 
 // Each segment's cheapest label by `cost` ([s * num_labels + l]), the first on ties.
 std::vector<int> CheapestLabels(const std::vector<float>& cost, int num_labels);
