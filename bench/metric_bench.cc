@@ -2,12 +2,13 @@
 // matcher, on one thread, on two real triplets scored with the hole-filled
 // maps of all 14 registered matchers: Tsukuba (col3 reference, col4 right,
 // col5 third; 16 disparity levels) and 2005 Books at third size (view1/view5,
-// third view3; about 80 levels). The metric's cost does not depend on the disparity range,
-// a matcher's does, so the ratio is given for both. Every benchmark reports
-// `ratio_vs_cheapest_matcher` = (metric CPU time) / (CPU time of the fastest
-// matcher on the same pair, measured once in this process) and `ms_per_mpx`.
+// third view3; about 80 levels). The metric's cost does not depend on the
+// disparity range, a matcher's does, so the ratio is given for both. Every
+// benchmark reports `ratio_vs_cheapest_matcher` = (metric CPU time per map) /
+// (CPU time of the fastest matcher on the same pair, measured once in this
+// process) and `ms_per_mpx`.
 //
-//   THIRDEYE_DATA=../shared/data build/bin/metric_bench
+//   THIRDEYE_DATA=../shared/data build/bin/metric_bench --benchmark_repetitions=3
 //       --benchmark_out=results/bench/metric_bench.json   (one command line)
 #include <benchmark/benchmark.h>
 
