@@ -31,6 +31,8 @@ for f in files:
         continue
     text = f.read_text()
     if data:
+        # The data root given on the command line is written as the README's.
+        text = text.replace("--data " + data, "--data ../shared/data")
         text = text.replace(data + "/", "")
     text = text.replace(out, dest).replace(repo + "/", "")
     # Records of runs made before the runner named the program by its file
