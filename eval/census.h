@@ -46,18 +46,6 @@ class RowPhaseCensus {
     return p.high.empty() ? p.low[i] : p.low[i] | uint64_t{p.high[i]} << 32;
   }
   size_t planes() const { return planes_.size(); }
-  // Asks the cache for the words of row y (all planes and phases): the
-  // lookups of one row jump between columns, which the hardware prefetcher
-  // does not follow, so the row is fetched ahead as one stream.
-  void PrefetchRow(int y) const {
-    for (const Plane& p : planes_) {
-      const size_t begin = static_cast<size_t>(y) * width_ * kPhases, end = begin + width_ * kPhases;
-      for (size_t i = begin; i < end; i += 64 / sizeof(uint32_t)) {
-        __builtin_prefetch(p.low.data() + i);
-        if (!p.high.empty()) __builtin_prefetch(p.high.data() + i);
-      }
-    }
-  }
 
  private:
   // The phases of one pixel side by side, since neighbouring lookups land on
