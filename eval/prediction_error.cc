@@ -508,7 +508,6 @@ class TranslatedWindowSearch {
         ref_words_(ref_words),
         phases_(phases),
         project_(g),
-        k_(g.CollinearFactor().value_or(0)),
         w_(w),
         h_(h),
         w3_(thr[0].cols),
@@ -534,21 +533,15 @@ class TranslatedWindowSearch {
     Verdict v;
     const size_t i = static_cast<size_t>(y) * w_ + x;
     for (const double delta : deltas_) {
-      const float dd = static_cast<float>(d + delta);
+      const ThirdPoint p = project_(x, y, static_cast<float>(d + delta));
+      if (!p.valid) continue;
+      const double cx = ToPhase(p.x), cy = ToPhase(p.y);
+      if (!InsideForBilinear(cx, cy, w3_, h3_)) continue;
       double frac;
-      if (phases_) {
-        // ThirdProjector for collinear views, inlined: the point stays on
-        // row y, at x - k d, here in eighths of a pixel.
-        if (!(dd >= 0) || y >= h3_) continue;
-        const double eighths = std::floor((x - k_ * dd) * 8 + 0.5);
-        if (!(eighths >= 0 && eighths <= 8.0 * (w3_ - 1))) continue;
-        const int m = static_cast<int>(eighths);
-        frac = Lookup(x, y, i, m >> 3, m & 7);
+      if (phases_) {  // collinear: the point stays on row y
+        const int col = static_cast<int>(cx);
+        frac = Lookup(x, y, i, col, static_cast<int>((cx - col) * kPhases));
       } else {
-        const ThirdPoint p = project_(x, y, dd);
-        if (!p.valid) continue;
-        const double cx = ToEighth(p.x), cy = ToEighth(p.y);
-        if (!InsideForBilinear(cx, cy, w3_, h3_)) continue;
         frac = Sample(x, y, i, cx, cy);
       }
       v.best = std::min(v.best, frac);
@@ -561,8 +554,9 @@ class TranslatedWindowSearch {
   }
 
  private:
-  // Rounded half up in both paths, so that they agree on every tie.
-  static double ToEighth(double v) { return std::floor(v * 8 + 0.5) / 8; }
+  static constexpr int kPhases = RowPhaseCensus::kPhases;
+  // The nearest multiple of 1/kPhases px (ties up): the phases the lookups have.
+  static double ToPhase(double v) { return std::floor(v * kPhases + 0.5) / kPhases; }
 
   // The fraction of differing bits of pixel (x, y) for the third view's
   // window centred on column col + phase/8 of row y (its words looked up).
@@ -572,8 +566,7 @@ class TranslatedWindowSearch {
                           col + r + (phase > 0) <= w3_ - 1 && y + r < h3_;
     const uint64_t valid =
         interior ? all_
-                 : NeighboursInside(x, y, w_, h_, col + phase / double(RowPhaseCensus::kPhases), y,
-                                    w3_, h3_, r);
+                 : NeighboursInside(x, y, w_, h_, col + phase / double(kPhases), y, w3_, h3_, r);
     int differ = 0;
     for (int ch = 0; ch < nc_; ++ch) {
       const size_t plane = ch * per_channel_;
@@ -617,7 +610,6 @@ class TranslatedWindowSearch {
   const CensusWords& ref_words_;
   const RowPhaseCensus* phases_;
   ThirdProjector project_;
-  double k_;
   int w_, h_, w3_, h3_, r_, nc_;
   size_t per_channel_;
   float e_;
@@ -626,47 +618,23 @@ class TranslatedWindowSearch {
   std::vector<double> deltas_;
 };
 
-// The search at every pixel marked in `centres` (value: the best fraction,
-// NaN where no window was defined).
-Comparisons SearchTranslatedWindows(const TranslatedWindowSearch& search, const cv::Mat& disparity,
-                                    const cv::Mat& centres) {
-  const int w = disparity.cols, h = disparity.rows;
-  Comparisons out;
-  out.value = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
-  out.accurate = cv::Mat::zeros(h, w, CV_8U);
-  out.incomplete = cv::Mat::zeros(h, w, CV_8U);
-  ParallelFor(0, h, [&](int64_t yy) {
-    const int y = static_cast<int>(yy);
-    const float* d = disparity.ptr<float>(y);
-    const uchar* c = centres.ptr<uchar>(y);
-    float* value = out.value.ptr<float>(y);
-    uchar* accurate = out.accurate.ptr<uchar>(y);
-    for (int x = 0; x < w; ++x) {
-      if (!c[x] || !std::isfinite(d[x])) continue;
-      const auto v = search(x, y, d[x]);
-      if (v.accurate) accurate[x] = 255;
-      if (std::isfinite(v.best)) value[x] = static_cast<float>(v.best);
-    }
-  });
-  return out;
-}
-
 cv::Mat Merge(const std::vector<cv::Mat>& ch) {
   cv::Mat m;
   cv::merge(ch, m);
   return m;
 }
 
-// Translated windows in collinear views, all in one pass over the counted
-// pixels: the offset-0 sample (for the RMS and the synthesized view), the
-// search and the counts. The same verdicts and counts as the general path
-// (warp, SearchTranslatedWindows, tally); the sums are taken per row and added
-// in row order, so they are the same for any number of threads.
-PredictionErrorResult ScoreTranslatedCollinear(const TranslatedWindowSearch& search,
-                                               const std::vector<cv::Mat>& ref,
-                                               const std::vector<cv::Mat>& thr, double k,
-                                               const cv::Mat& counted, const cv::Mat& disparity,
-                                               bool keep_images) {
+// The prediction error with translated windows, in one pass over the counted
+// pixels: the offset-0 sample as WarpThirdIntoReference takes it (for the RMS,
+// the synthesized view and, with `zbuf`, the visibility test), the search and
+// the counts. The sums are taken per row and added in row order, so they are
+// the same for any number of threads.
+PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
+                                      const std::vector<cv::Mat>& ref,
+                                      const std::vector<cv::Mat>& thr, const TripletGeometry& g,
+                                      const cv::Mat& counted_in, const cv::Mat& disparity,
+                                      const Rendering* zbuf, double visibility_tolerance,
+                                      bool keep_images) {
   const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows,
             nc = static_cast<int>(ref.size());
   struct RowSums {
@@ -674,34 +642,41 @@ PredictionErrorResult ScoreTranslatedCollinear(const TranslatedWindowSearch& sea
     double sum_sq = 0, sum_value = 0;
   };
   std::vector<RowSums> rows(h);
+  const ThirdProjector project(g);
+  cv::Mat counted = zbuf ? counted_in.clone() : counted_in;  // hidden pixels leave it
   PredictionErrorResult res;
   std::vector<cv::Mat> pred;
   if (keep_images) {
     for (int c = 0; c < nc; ++c) pred.emplace_back(h, w, CV_32F, cv::Scalar(kNaN));
     res.error = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));
     res.accurate_mask = cv::Mat::zeros(h, w, CV_8U);
-    res.counted_mask = counted.clone();
   }
   ParallelFor(0, h, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     const float* d = disparity.ptr<float>(y);
-    const uchar* is_counted = counted.ptr<uchar>(y);
+    uchar* is_counted = counted.ptr<uchar>(y);
     RowSums& sums = rows[y];
     for (int x = 0; x < w; ++x) {
       if (!is_counted[x] && !keep_images) continue;
-      // The offset-0 sample as WarpThirdIntoReference takes it.
       const float dv = d[x];
       bool defined = false;
       if (std::isfinite(dv)) {
-        const float dd = static_cast<float>(dv + 0.0);
-        const double px = x - k * dd;
-        defined = dd >= 0 && InsideForBilinear(px, y, w3, h3);
+        const ThirdPoint p = project(x, y, dv);
+        defined = p.valid && InsideForBilinear(p.x, p.y, w3, h3);
+        if (defined && zbuf) {
+          const float z = zbuf->zbuffer.at<float>(static_cast<int>(std::lround(p.y)),
+                                                  static_cast<int>(std::lround(p.x)));
+          if (!std::isnan(z) && p.key < z - visibility_tolerance) {
+            is_counted[x] = 0;  // hidden in the third view
+            continue;
+          }
+        }
         if (defined && keep_images)
-          for (int c = 0; c < nc; ++c) pred[c].ptr<float>(y)[x] = Bilinear(thr[c], px, y);
+          for (int c = 0; c < nc; ++c) pred[c].ptr<float>(y)[x] = Bilinear(thr[c], p.x, p.y);
         if (defined && is_counted[x]) {
           double sq = 0;
           for (int c = 0; c < nc; ++c) {
-            const double e = Bilinear(thr[c], px, y) - ref[c].ptr<float>(y)[x];
+            const double e = Bilinear(thr[c], p.x, p.y) - ref[c].ptr<float>(y)[x];
             sq += e * e;
           }
           sums.sum_sq += sq / nc;
@@ -746,7 +721,10 @@ PredictionErrorResult ScoreTranslatedCollinear(const TranslatedWindowSearch& sea
   res.accurate_percent = res.counted ? 100.0 * res.accurate / res.counted : 0.0;
   res.mean_error = n_value ? sum_value / n_value : 0.0;
   res.rms_error = n_defined ? std::sqrt(sum_sq / n_defined) : 0.0;
-  if (keep_images) res.synthesized = Merge(pred);
+  if (keep_images) {
+    res.synthesized = Merge(pred);
+    res.counted_mask = counted.clone();
+  }
   return res;
 }
 
@@ -1087,12 +1065,15 @@ PredictionErrorResult PredictionErrorFrame::Score(const cv::Mat& disparity) cons
   const std::vector<cv::Mat>* target = nullptr;
   cv::Mat defined, counted, why_undefined;  // why: 1 invalid disparity, 2 outside third
 
-  // Translated windows in collinear views take one fused pass.
-  if (TranslatedWindows(o) && !s.third_phases.empty() && o.pixel_set != PixelSet::kVisibleThird) {
-    const TranslatedWindowSearch search(thr, s.ref_words, &s.third_phases, g, o, disparity.cols,
-                                        disparity.rows);
-    res = ScoreTranslatedCollinear(search, ref, thr, *g.CollinearFactor(), s.counted, disparity,
-                                   o.keep_images);
+  if (TranslatedWindows(o)) {
+    std::optional<Rendering> zbuf;
+    if (o.pixel_set == PixelSet::kVisibleThird)
+      zbuf = RenderIntoThird(disparity, g, o.discontinuity_gap, nullptr);
+    const TranslatedWindowSearch search(thr, s.ref_words,
+                                        s.third_phases.empty() ? nullptr : &s.third_phases, g, o,
+                                        disparity.cols, disparity.rows);
+    res = ScoreTranslated(search, ref, thr, g, s.counted, disparity, zbuf ? &*zbuf : nullptr,
+                          o.visibility_tolerance, o.keep_images);
     res.uninformative = s.uninformative;
     return res;
   }
@@ -1132,22 +1113,12 @@ PredictionErrorResult PredictionErrorFrame::Score(const cv::Mat& disparity) cons
   CensusWords own_words;  // when the target is not the prepared reference
   if (!(target == &ref && !s.ref_words.empty())) own_words = TargetCensusWords(*target, o);
   const CensusWords& target_words = own_words.empty() ? s.ref_words : own_words;
-  Comparisons cmp;
-  // The search: a counted pixel is accurate when some disparity within
-  // +-search_radius of its own predicts it.
-  if (TranslatedWindows(o)) {
-    const RowPhaseCensus* phases = s.third_phases.empty() ? nullptr : &s.third_phases;
-    const TranslatedWindowSearch search(thr, target_words, phases, g, o, disparity.cols,
-                                        disparity.rows);
-    cmp = SearchTranslatedWindows(search, disparity, counted);
-  } else {
-    cmp = Compare(pred, *target, defined, o, target_words);
-  }
+  Comparisons cmp = Compare(pred, *target, defined, o, target_words);
   // Per-pixel windows: offsets are tried nearest first, each only at the
   // counted pixels no nearer offset accepted (warping just their windows), so
   // the search costs in proportion to the pixels still open. The comparison
   // value is the best over the offsets tried at that pixel.
-  if (o.variant == WarpVariant::kInverse && !TranslatedWindows(o)) {
+  if (o.variant == WarpVariant::kInverse) {
     cv::Mat open = counted & ~cmp.accurate;
     const int side = 2 * (o.window / 2) + 1;
     const cv::Mat window_shape = cv::getStructuringElement(cv::MORPH_RECT, {side, side});
