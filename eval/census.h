@@ -52,6 +52,15 @@ class PhaseCensus {
     const Plane& p = planes_[plane];
     return p.high.empty() ? p.low[i] : p.low[i] | uint64_t{p.high[i]} << 32;
   }
+  // Asks for the words Word() will read at (jx, jy, x, y) in every plane, so
+  // that a caller can fetch the lookups of the next pixels while comparing.
+  void Prefetch(int jx, int jy, int x, int y) const {
+    const size_t i = ((static_cast<size_t>(jy) * height_ + y) * width_ + x) * kPhases + jx;
+    for (const Plane& p : planes_) {
+      FetchLine(p.low.data() + i);
+      if (!p.high.empty()) FetchLine(p.high.data() + i);
+    }
+  }
   size_t planes() const { return planes_.size(); }
   // Whether the table is of an image of this size.
   bool Covers(int width, int height) const { return width_ == width && height_ == height; }
@@ -69,6 +78,15 @@ class PhaseCensus {
   struct Plane {
     std::vector<uint32_t> low, high;
   };
+  // A prefetch the optimiser keeps: GCC 12 at -O2 deletes __builtin_prefetch
+  // in these loops (-ffinite-loops treats a prefetch as no effect at all).
+  static void FetchLine(const void* p) {
+#if defined(__GNUC__) && defined(__x86_64__)
+    asm volatile("prefetcht0 %0" : : "m"(*static_cast<const char*>(p)));
+#else
+    __builtin_prefetch(p);
+#endif
+  }
   int width_ = 0, height_ = 0;
   std::vector<Plane> planes_;
 };

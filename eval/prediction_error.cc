@@ -97,11 +97,14 @@ class ThirdProjector {
       const Eigen::Vector2d px = g_.third.Project(q);
       p.x = px.x();
       p.y = px.y();
+    } else if (q.z() == 1.0) {  // a third camera parallel to the reference: x / 1 = x
+      p.x = g_.third.fx * q.x() + g_.third.cx;
+      p.y = g_.third.fy * q.y() + g_.third.cy;
     } else {  // core::Camera::Project without its distortion, inlined
       p.x = g_.third.fx * (q.x() / q.z()) + g_.third.cx;
       p.y = g_.third.fy * (q.y() / q.z()) + g_.third.cy;
     }
-    p.key = d / q.z();
+    p.key = q.z() == 1.0 ? d : d / q.z();
     p.valid = std::isfinite(p.x) && std::isfinite(p.y);
     return p;
   }
@@ -502,13 +505,20 @@ uint64_t NeighboursInside(int x, int y, int w, int h, double cx, double cy, int 
   return valid;
 }
 
-// The search of one pixel over translated windows: it is accurate when, for
-// some delta in `deltas` (tried in order), the third view's window around the
+// The search over translated windows: a pixel is accurate when, for some
+// delta in `deltas` (tried in order), the third view's window around the
 // point its disparity + delta predicts (rounded to 1/8 px) matches the
 // reference's window; its value is the best over the deltas tried. A
 // neighbour takes part when it lies inside both images. With `phases` the
 // third view's words are looked up; without (a frame too large for the table)
 // the window is sampled bilinearly, which gives the same words.
+//
+// A row is searched in two passes so that the table's words arrive before
+// they are compared: a wrong disparity sends its lookups anywhere along the
+// epipolar line, and waiting for each in turn cost more than the comparisons.
+// The first pass tries delta 0 at every pixel, its words fetched some pixels
+// ahead; the second takes the pixels still open and locates (and fetches)
+// all their other deltas a few open pixels ahead of comparing them.
 class TranslatedWindowSearch {
  public:
   TranslatedWindowSearch(const std::vector<cv::Mat>& thr, const CensusWords& ref_words,
@@ -538,20 +548,54 @@ class TranslatedWindowSearch {
     bool accurate = false;
   };
 
-  // Pixel (x, y) with finite disparity d; `ray` is ThirdProjector::Ray(x, y).
-  [[gnu::always_inline]] Verdict operator()(int x, int y, float d,
-                                            const Eigen::Vector3d& ray) const {
-    Verdict v;
-    const size_t i = static_cast<size_t>(y) * w_ + x;
-    for (const double delta : deltas_) {
-      const double frac = Try(x, y, i, d + delta, ray);
-      v.best = std::min(v.best, frac);
-      if (frac <= max_differ_) {
-        v.accurate = true;
-        break;
-      }
+  // One pixel of a row to search: its column, finite disparity, ray
+  // (ThirdProjector::Ray) and its point in the third view at delta 0.
+  struct Pixel {
+    int x;
+    float d;
+    Eigen::Vector3d ray;
+    ThirdPoint at_zero;
+  };
+
+  // The verdicts of `pixels`, all of row y, into `verdicts` (same size).
+  void SearchRow(int y, const std::vector<Pixel>& pixels, std::vector<Verdict>& verdicts) const {
+    const size_t n = pixels.size();
+    const size_t row_start = static_cast<size_t>(y) * w_;
+    std::vector<Probe> first(n);
+    for (size_t k = 0; k < n; ++k) first[k] = Locate(pixels[k].at_zero);
+    std::vector<size_t> open;
+    constexpr size_t kAhead = 32;  // pixels between a word's fetch and its use
+    for (size_t k = 0; k < std::min(n, kAhead); ++k) Prefetch(first[k]);
+    for (size_t k = 0; k < n; ++k) {
+      if (k + kAhead < n) Prefetch(first[k + kAhead]);
+      Verdict& v = verdicts[k];
+      v = Verdict{};
+      const Pixel& px = pixels[k];
+      if (Tried(px.x, y, row_start + px.x, first[k], v)) continue;
+      if (deltas_.size() > 1) open.push_back(k);
     }
-    return v;
+    // The other deltas of each open pixel, located (and fetched) kOpenAhead
+    // open pixels ahead of their comparison.
+    constexpr size_t kOpenAhead = 4;
+    const size_t others = deltas_.size() - 1;
+    std::vector<Probe> probes((kOpenAhead + 1) * others);
+    auto slot = [&](size_t j) { return probes.data() + (j % (kOpenAhead + 1)) * others; };
+    auto locate_others = [&](size_t j) {
+      const Pixel& px = pixels[open[j]];
+      Probe* out = slot(j);
+      for (size_t t = 0; t < others; ++t) {
+        out[t] = Locate(project_(px.x, y, static_cast<float>(px.d + deltas_[t + 1]), px.ray));
+        Prefetch(out[t]);
+      }
+    };
+    for (size_t j = 0; j < std::min(open.size(), kOpenAhead); ++j) locate_others(j);
+    for (size_t j = 0; j < open.size(); ++j) {
+      if (j + kOpenAhead < open.size()) locate_others(j + kOpenAhead);
+      const Probe* mine = slot(j);
+      const Pixel& px = pixels[open[j]];
+      for (size_t t = 0; t < others; ++t)
+        if (Tried(px.x, y, row_start + px.x, mine[t], verdicts[open[j]])) break;
+    }
   }
 
  private:
@@ -559,18 +603,39 @@ class TranslatedWindowSearch {
   // The nearest multiple of 1/kPhases px (ties up): the phases the lookups have.
   static double ToPhase(double v) { return std::floor(v * kPhases + 0.5) / kPhases; }
 
-  // The fraction of differing bits at disparity d, or infinity where the
-  // point falls outside the third view (the offset is not tried).
-  [[gnu::always_inline]] double Try(int x, int y, size_t i, double d,
-                                    const Eigen::Vector3d& ray) const {
-    const ThirdPoint p = project_(x, y, static_cast<float>(d), ray);
-    if (!p.valid) return std::numeric_limits<double>::infinity();
+  // Where one delta looks: the window centre (col + jx/8, row + jy/8).
+  struct Probe {
+    int col = 0, row = 0, jx = 0, jy = 0;
+    bool inside = false;  // false: outside the third view, so the delta is not tried
+  };
+
+  Probe Locate(const ThirdPoint& p) const {
+    Probe q;
+    if (!p.valid) return q;
     const double cx = ToPhase(p.x), cy = ToPhase(p.y);
-    if (!InsideForBilinear(cx, cy, w3_, h3_)) return std::numeric_limits<double>::infinity();
-    if (!phases_) return Sample(x, y, i, cx, cy);
-    const int col = static_cast<int>(cx), row = static_cast<int>(cy);
-    return Lookup(x, y, i, col, static_cast<int>((cx - col) * kPhases), row,
-                  static_cast<int>((cy - row) * kPhases));
+    if (!InsideForBilinear(cx, cy, w3_, h3_)) return q;
+    q.col = static_cast<int>(cx);
+    q.row = static_cast<int>(cy);
+    q.jx = static_cast<int>((cx - q.col) * kPhases);
+    q.jy = static_cast<int>((cy - q.row) * kPhases);
+    q.inside = true;
+    return q;
+  }
+
+  void Prefetch(const Probe& q) const {
+    if (phases_ && q.inside) phases_->Prefetch(q.jx, q.jy, q.col, q.row);
+  }
+
+  // Tries probe q for pixel (x, y) (index i) into v; true when it accepts.
+  [[gnu::always_inline]] bool Tried(int x, int y, size_t i, const Probe& q, Verdict& v) const {
+    if (!q.inside) return false;
+    const double frac =
+        phases_ ? Lookup(x, y, i, q.col, q.jx, q.row, q.jy)
+                : Sample(x, y, i, q.col + q.jx / double(kPhases), q.row + q.jy / double(kPhases));
+    v.best = std::min(v.best, frac);
+    if (frac > max_differ_) return false;
+    v.accurate = true;
+    return true;
   }
 
   // The fraction of differing bits of pixel (x, y) for the third view's
@@ -720,13 +785,18 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
     const float* d = disparity.ptr<float>(y);
     uchar* is_counted = counted.ptr<uchar>(y);
     RowSums& sums = rows[y];
+    // The counted pixels with a disparity go to the search; whether each
+    // is defined (its point inside the third view) is kept for the counts.
+    std::vector<TranslatedWindowSearch::Pixel> searched;
+    std::vector<uchar> searched_defined;
     for (int x = 0; x < w; ++x) {
       if (!is_counted[x] && !keep_images) continue;
       const float dv = d[x];
       bool defined = false;
       const Eigen::Vector3d ray = std::isfinite(dv) ? project.Ray(x, y) : Eigen::Vector3d::Zero();
+      ThirdPoint p;
       if (std::isfinite(dv)) {
-        const ThirdPoint p = project(x, y, dv, ray);
+        p = project(x, y, dv, ray);
         defined = p.valid && InsideForBilinear(p.x, p.y, w3, h3);
         if (defined && zbuf) {
           const float z = zbuf->zbuffer.at<float>(static_cast<int>(std::lround(p.y)),
@@ -753,13 +823,20 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
         ++sums.invalid;
         continue;
       }
-      const auto v = search(x, y, dv, ray);
+      searched.push_back({x, dv, ray, p});
+      searched_defined.push_back(defined);
+    }
+    std::vector<TranslatedWindowSearch::Verdict> verdicts(searched.size());
+    search.SearchRow(y, searched, verdicts);
+    for (size_t k = 0; k < searched.size(); ++k) {
+      const int x = searched[k].x;
+      const auto& v = verdicts[k];
       sums.accurate += v.accurate;
       if (keep_images) {
         if (v.accurate) res.accurate_mask.ptr<uchar>(y)[x] = 255;
         if (std::isfinite(v.best)) res.error.ptr<float>(y)[x] = static_cast<float>(v.best);
       }
-      if (!defined) {
+      if (!searched_defined[k]) {
         ++sums.outside;
         continue;
       }
