@@ -105,6 +105,10 @@ nlohmann::json ToJson(const ValidationReport& r) {
                    {"pairs", r.decisive_pairs},
                    {"agreement", Num(r.decisive_agreement)},
                    {"interval", ToJson(r.decisive_interval)}};
+  j["by_gap"] = nlohmann::json::array();
+  for (const auto& b : r.by_gap)
+    j["by_gap"].push_back(
+        {{"from", b.from}, {"to", Num(b.to)}, {"pairs", b.pairs}, {"agreement", Num(b.agreement)}});
   j["entries"] = r.entries;
   j["frames"] = nlohmann::json::array();
   for (const auto& f : r.frames)

@@ -34,12 +34,15 @@ struct PairTally {
   double agree = 0;
 };
 
-PairTally TallyDecisivePairs(const std::vector<const ValidationEntry*>& es, double gap) {
+// The same over the pairs whose ground-truth errors differ by [gap, below).
+PairTally TallyPairs(const std::vector<const ValidationEntry*>& es, double gap,
+                     double below = std::numeric_limits<double>::infinity()) {
   PairTally t;
   for (size_t i = 0; i < es.size(); ++i)
     for (size_t k = i + 1; k < es.size(); ++k) {
       const ValidationEntry *a = es[i], *b = es[k];
-      if (!(std::abs(a->ground_truth_error - b->ground_truth_error) >= gap)) continue;
+      const double apart = std::abs(a->ground_truth_error - b->ground_truth_error);
+      if (!(apart >= gap && apart < below)) continue;
       if (b->ground_truth_error < a->ground_truth_error) std::swap(a, b);  // a is better by GT
       ++t.pairs;
       if (a->prediction_score > b->prediction_score)
@@ -103,6 +106,7 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
 
   std::vector<double> rhos, taus, pe_all, gt_all;
   std::vector<PairTally> tallies;
+  PairTally band_tallies[std::size(kGapBands)];
   int64_t same_best = 0;
   for (const auto& f : frame_order) {
     const auto& es = by_frame[f];
@@ -126,10 +130,18 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
     a.best_by_ground_truth = best_gt->entry;
     a.same_best = best_pe == best_gt;
     same_best += a.same_best;
-    const PairTally tally = TallyDecisivePairs(es, o.decisive_gap);
+    const PairTally tally = TallyPairs(es, o.decisive_gap);
     a.decisive_pairs = tally.pairs;
     a.decisive_agreement = tally.pairs ? tally.agree / tally.pairs : kNaN;
     tallies.push_back(tally);
+    for (size_t b = 0; b < std::size(kGapBands); ++b) {
+      const PairTally band =
+          TallyPairs(es, kGapBands[b],
+                     b + 1 < std::size(kGapBands) ? kGapBands[b + 1]
+                                                  : std::numeric_limits<double>::infinity());
+      band_tallies[b].pairs += band.pairs;
+      band_tallies[b].agree += band.agree;
+    }
     if (std::isfinite(a.spearman)) rhos.push_back(a.spearman);
     if (std::isfinite(a.kendall)) taus.push_back(a.kendall);
     rep.frames.push_back(a);
@@ -148,6 +160,15 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
   rep.pairs = static_cast<int64_t>(pe_all.size());
   rep.best_agreement = double(same_best) / rep.frames.size();
   SummarizeDecisivePairs(tallies, o, rep);
+  for (size_t b = 0; b < std::size(kGapBands); ++b) {
+    ValidationReport::GapBand band;
+    band.from = kGapBands[b];
+    band.to =
+        b + 1 < std::size(kGapBands) ? kGapBands[b + 1] : std::numeric_limits<double>::infinity();
+    band.pairs = band_tallies[b].pairs;
+    band.agreement = band.pairs ? band_tallies[b].agree / band.pairs : kNaN;
+    rep.by_gap.push_back(band);
+  }
 
   // Means over frames of the entries present in every counted frame.
   std::vector<double> mean_pe, mean_gt;

@@ -72,7 +72,21 @@ struct ValidationReport {
   int64_t decisive_pairs = 0;
   double decisive_agreement = 0;
   Interval decisive_interval;
+  // The metric's resolution: agreement over the pairs of one frame whose
+  // ground-truth errors differ by [from, to) points, pooled over frames, for
+  // the bands kGapBands. Pairs that ground truth barely separates are where
+  // Spearman, which weighs every pair, can fall while decisive pairs hold.
+  struct GapBand {
+    double from = 0, to = 0;
+    int64_t pairs = 0;
+    double agreement = 0;  // NaN without pairs
+  };
+  std::vector<GapBand> by_gap;
 };
+
+// The lower edges of the gap bands of ValidationReport::by_gap, in points of
+// bad1; the last band is open above.
+inline constexpr double kGapBands[] = {0, 1, 2, 3, 5, 10};
 
 // Throws InputError if there are no frames with at least two entries, or an
 // entry appears twice in one frame.

@@ -75,6 +75,32 @@ TEST(Validation, DecisivePairsHandComputed) {
   EXPECT_EQ(ToJson(r)["decisive"]["pairs"], 6);
 }
 
+TEST(Validation, AgreementByGapHandComputed) {
+  // The frames of DecisivePairsHandComputed. f1: a-d (gap 2, agrees) in 2-3;
+  // a-b (8, agrees) and b-d (6, reversed) in 5-10; a-c (18, agrees), b-c (10,
+  // reversed) and c-d (16, reversed) in >= 10, with f2's tie (30): 1.5 of 4.
+  std::vector<ValidationEntry> e = {
+      {"f1", "a", 90, 2}, {"f1", "b", 80, 10}, {"f1", "c", 85, 20},
+      {"f1", "d", 70, 4}, {"f2", "a", 50, 0},  {"f2", "b", 50, 30},
+  };
+  const ValidationReport r = ValidateMetric(e);
+  ASSERT_EQ(r.by_gap.size(), std::size(kGapBands));
+  const int64_t pairs[] = {0, 0, 1, 0, 2, 4};
+  for (size_t b = 0; b < r.by_gap.size(); ++b) {
+    EXPECT_EQ(r.by_gap[b].from, kGapBands[b]);
+    EXPECT_EQ(r.by_gap[b].pairs, pairs[b]) << "band " << b;
+  }
+  EXPECT_TRUE(std::isnan(r.by_gap[0].agreement));
+  EXPECT_DOUBLE_EQ(r.by_gap[2].agreement, 1.0);
+  EXPECT_DOUBLE_EQ(r.by_gap[4].agreement, 0.5);
+  EXPECT_DOUBLE_EQ(r.by_gap[5].agreement, 1.5 / 4);
+  EXPECT_TRUE(std::isinf(r.by_gap[5].to));
+  // The bands from the decisive gap up hold exactly the decisive pairs.
+  EXPECT_EQ(r.by_gap[4].pairs + r.by_gap[5].pairs, r.decisive_pairs);
+  EXPECT_EQ(ToJson(r)["by_gap"][4]["pairs"], 2);
+  EXPECT_TRUE(ToJson(r)["by_gap"][5]["to"].is_null());
+}
+
 TEST(Validation, DecisivePairsOfACoinGiveOneHalf) {
   // One frame orders its decisive pair as ground truth does, the other reverses it.
   std::vector<ValidationEntry> e = {

@@ -116,6 +116,10 @@ std::string ReportHtml(const Plan& plan, const RunRecords& records, const Report
     html += "<h2>Ground truth</h2>\n" + content.ground_truth.table.Html() +
             "<h2>Validation of the metric</h2>\n" + content.validation.table.Html() + "<p>" +
             HtmlEscape(eval::Describe(data.maps)) + ".</p>\n";
+    if (!content.validation.resolution.rows.empty())
+      html += "<h3>What N(t) resolves: agreement by ground-truth gap</h3>\n" +
+              content.validation.resolution.Html() + "<p>" + HtmlEscape(ResolutionNote()) +
+              "</p>\n";
     for (const auto& c : data.gt_cases)
       html += PlotFigure(out, "validation_" + c + ".png", "N(t) against bad > 1 px, " + c);
     if (content.disagreement.any) {

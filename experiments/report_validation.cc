@@ -136,7 +136,36 @@ std::string RuleText(const ReportData& d, const eval::TrustRule& rule) {
          eval::Describe(d.maps) + ".";
 }
 
+std::string BandName(const eval::ValidationReport::GapBand& b) {
+  return std::isfinite(b.to) ? Fmt(b.from, 0) + "-" + Fmt(b.to, 0) : ">= " + Fmt(b.from, 0);
+}
+
+// One row per case: agreement (pairs) in each gap band of the primary metric.
+Table ResolutionTable(const ReportData& d, const ValidationSection& v) {
+  Table t;
+  t.header = {"case"};
+  for (const auto& c : d.gt_cases) {
+    const auto it = v.primary.find(c);
+    if (it == v.primary.end()) continue;
+    if (t.header.size() == 1)
+      for (const auto& b : it->second.by_gap) t.header.push_back(BandName(b) + " points");
+    std::vector<std::string> row = {c};
+    for (const auto& b : it->second.by_gap)
+      row.push_back(b.pairs ? Fmt(b.agreement, 2) + " (" + std::to_string(b.pairs) + ")" : "-");
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
 }  // namespace
+
+std::string ResolutionNote() {
+  return "Agreement of N(t) with ground truth over the pairs of matchers on one frame whose bad > "
+         "1 px differ by the band's points (pairs in brackets; a tie in N(t) counts half, 0.5 is "
+         "a coin), pooled over the case's frames. Spearman weighs every pair alike, so a case "
+         "whose matchers lie within a few points of each other can miss the Spearman target "
+         "while N(t) orders every clearly separated pair.";
+}
 
 ValidationSection BuildValidation(const ReportData& d) {
   ValidationSection v;
@@ -177,6 +206,7 @@ ValidationSection BuildValidation(const ReportData& d) {
       v.json.push_back(vj);
       if (metric == "primary" && scope != "all") v.primary[scope] = r;
     }
+  v.resolution = ResolutionTable(d, v);
   return v;
 }
 
@@ -255,7 +285,10 @@ std::string ValidationMarkdown(const ReportData& d, const ValidationSection& v,
          "(+1 = identical); mean over frames with a 95 % bootstrap interval over frames. 'same "
          "best': frames whose best matcher is the same by both. 'of m_N': the rankings of the "
          "per-case means. " +
-         eval::Describe(d.maps) + ".\n";
+         eval::Describe(d.maps) + ".\n" +
+         (v.resolution.rows.empty() ? std::string()
+                                    : "\n## What N(t) resolves: agreement by ground-truth gap\n\n" +
+                                          v.resolution.Markdown() + "\n" + ResolutionNote() + "\n");
 }
 
 }  // namespace thirdeye::experiments::report

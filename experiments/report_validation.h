@@ -19,6 +19,9 @@ struct ValidationSection {
   nlohmann::json json;  // summary.json "validation"
   // The primary metric's validation per case with ground truth (by case name).
   std::map<std::string, eval::ValidationReport> primary;
+  // The primary metric's agreement per case by how far apart ground truth
+  // puts the two matchers of a pair (eval::kGapBands): what N(t) resolves.
+  Table resolution;
 };
 
 // Per case and over all cases, for the primary metric and every variant.
@@ -45,7 +48,10 @@ std::string VerdictHtml(const ReportData& data, const std::vector<CaseVerdict>& 
 // The verdicts for summary.json.
 nlohmann::json VerdictsJson(const std::vector<CaseVerdict>& verdicts,
                             const eval::TrustRule& rule = {});
-// validation.md: the verdict, then the validation table and its notes.
+// What the resolution table shows, for its caption.
+std::string ResolutionNote();
+// validation.md: the verdict, then the validation table and its notes, then
+// the resolution table.
 std::string ValidationMarkdown(const ReportData& data, const ValidationSection& v,
                                const std::vector<CaseVerdict>& verdicts);
 
