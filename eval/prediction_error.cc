@@ -61,6 +61,11 @@ class ThirdProjector {
   explicit ThirdProjector(const core::TripletGeometry& g)
       : g_(g), collinear_(g.CollinearFactor()), third_distorted_(g.third.HasDistortion()) {
     fb_ = g.left.fx * g.baseline;
+    if (!collinear_ && !g.left.HasDistortion()) {
+      // Camera::Unproject's own divisions, once per column and row.
+      for (int x = 0; x < g.left.width; ++x) column_.push_back((x - g.left.cx) / g.left.fx);
+      for (int y = 0; y < g.left.height; ++y) row_.push_back((y - g.left.cy) / g.left.fy);
+    }
   }
 
   // The part of the projection that does not depend on the disparity: the
@@ -69,6 +74,9 @@ class ThirdProjector {
   // Unused (zero) in collinear views.
   Eigen::Vector3d Ray(int x, int y) const {
     if (collinear_) return Eigen::Vector3d::Zero();
+    if (x >= 0 && y >= 0 && x < static_cast<int>(column_.size()) &&
+        y < static_cast<int>(row_.size()))
+      return g_.third_from_left.rotation * Eigen::Vector3d(column_[x], row_[y], 1.0);
     return g_.third_from_left.rotation * g_.left.Unproject(Eigen::Vector2d(x, y));
   }
 
@@ -109,11 +117,42 @@ class ThirdProjector {
     return p;
   }
 
+  // operator()'s x and y at the disparities float(d + deltas[k]), k < n, of
+  // one pixel, NaN where the point is not valid: the same arithmetic (x / 1 =
+  // x, so no shortcut is needed), written without branches for an undistorted
+  // third camera so that the compiler vectorises it across the deltas.
+  void Points(int x, int y, float d, const double* deltas, int n, const Eigen::Vector3d& ray,
+              double* xs, double* ys) const {
+    constexpr double kNotValid = std::numeric_limits<double>::quiet_NaN();
+    if (collinear_ || third_distorted_) {
+      for (int k = 0; k < n; ++k) {
+        const ThirdPoint p = (*this)(x, y, static_cast<float>(d + deltas[k]), ray);
+        xs[k] = p.valid ? p.x : kNotValid;
+        ys[k] = p.valid ? p.y : kNotValid;
+      }
+      return;
+    }
+    const Eigen::Vector3d& t = g_.third_from_left.translation;
+    const double tx = t.x(), ty = t.y(), tz = t.z(), rx = ray.x(), ry = ray.y(), rz = ray.z();
+    const double fx = g_.third.fx, fy = g_.third.fy, cx = g_.third.cx, cy = g_.third.cy;
+    for (int k = 0; k < n; ++k) {
+      const float dk = static_cast<float>(d + deltas[k]);  // finite: d is, and deltas are small
+      const double s = dk / fb_;
+      const double qx = rx + tx * s, qy = ry + ty * s, qz = rz + tz * s;
+      const bool ok = dk >= 0 && qz > 1e-12;
+      xs[k] = ok ? fx * (qx / qz) + cx : kNotValid;
+      ys[k] = ok ? fy * (qy / qz) + cy : kNotValid;
+    }
+  }
+
  private:
   const core::TripletGeometry& g_;
   std::optional<double> collinear_;
   bool third_distorted_;
   double fb_;
+  // An undistorted reference's normalised coordinates per column and per row
+  // (empty otherwise): its rays without a call per pixel.
+  std::vector<double> column_, row_;
 };
 
 bool InsideForBilinear(double x, double y, int w, int h) {
@@ -581,12 +620,9 @@ class TranslatedWindowSearch {
     std::vector<Probe> probes((kOpenAhead + 1) * others);
     auto slot = [&](size_t j) { return probes.data() + (j % (kOpenAhead + 1)) * others; };
     auto locate_others = [&](size_t j) {
-      const Pixel& px = pixels[open[j]];
       Probe* out = slot(j);
-      for (size_t t = 0; t < others; ++t) {
-        out[t] = Locate(project_(px.x, y, static_cast<float>(px.d + deltas_[t + 1]), px.ray));
-        Prefetch(out[t]);
-      }
+      LocateOthers(pixels[open[j]], y, out);
+      for (size_t t = 0; t < others; ++t) Prefetch(out[t]);
     };
     for (size_t j = 0; j < std::min(open.size(), kOpenAhead); ++j) locate_others(j);
     for (size_t j = 0; j < open.size(); ++j) {
@@ -620,6 +656,30 @@ class TranslatedWindowSearch {
     q.jy = static_cast<int>((cy - q.row) * kPhases);
     q.inside = true;
     return q;
+  }
+
+  // Locate() of every delta but 0 for pixel px of row y, into out[0 ..
+  // deltas - 1): the same probes, in batches the compiler can vectorise.
+  void LocateOthers(const Pixel& px, int y, Probe* out) const {
+    constexpr int kBatch = 16;
+    constexpr double eps = 1e-6;  // InsideForBilinear's
+    const int others = static_cast<int>(deltas_.size()) - 1;
+    for (int first = 0; first < others; first += kBatch) {
+      const int n = std::min(kBatch, others - first);
+      double xs[kBatch], ys[kBatch];
+      project_.Points(px.x, y, px.d, deltas_.data() + first + 1, n, px.ray, xs, ys);
+      for (int k = 0; k < n; ++k) {
+        const double cx = ToPhase(xs[k]), cy = ToPhase(ys[k]);
+        const bool inside = cx >= -eps && cy >= -eps && cx <= w3_ - 1 + eps && cy <= h3_ - 1 + eps;
+        const double sx = inside ? cx : 0.0, sy = inside ? cy : 0.0;  // no NaN into an int
+        Probe& q = out[first + k];
+        q.col = static_cast<int>(sx);
+        q.row = static_cast<int>(sy);
+        q.jx = static_cast<int>((sx - q.col) * kPhases);
+        q.jy = static_cast<int>((sy - q.row) * kPhases);
+        q.inside = inside;
+      }
+    }
   }
 
   void Prefetch(const Probe& q) const {
@@ -784,7 +844,7 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
     const int y = static_cast<int>(yy);
     const float* d = disparity.ptr<float>(y);
     uchar* is_counted = counted.ptr<uchar>(y);
-    RowSums& sums = rows[y];
+    RowSums sums;  // local, so that the compiler keeps it in registers
     // The counted pixels with a disparity go to the search; whether each
     // is defined (its point inside the third view) is kept for the counts.
     std::vector<TranslatedWindowSearch::Pixel> searched;
@@ -846,6 +906,7 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
         ++sums.with_value;
       }
     }
+    rows[y] = sums;
   });
   double sum_sq = 0, sum_value = 0;
   int64_t n_defined = 0, n_value = 0;
