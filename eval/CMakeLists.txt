@@ -1,5 +1,5 @@
 thirdeye_add_library(eval
-  SOURCES prediction_error.cc prediction_error_options.cc census.cc calibration_spread.cc degradation.cc ground_truth.cc statistics.cc validation.cc maps.cc disagreement.cc
+  SOURCES prediction_error.cc prediction_error_options.cc translated_windows.cc census.cc calibration_spread.cc degradation.cc ground_truth.cc statistics.cc validation.cc maps.cc disagreement.cc
     disagreement_picture.cc json.cc noise.cc
   DEPS thirdeye_core thirdeye_io nlohmann_json::nlohmann_json)
 # The prediction error's census words and popcounts use the vector units, as
@@ -7,7 +7,7 @@ thirdeye_add_library(eval
 # other file); fused multiply-adds stay off so that scores are the same bit
 # for bit on every CPU.
 if(THIRDEYE_NATIVE)
-  set_source_files_properties(prediction_error.cc census.cc PROPERTIES
+  set_source_files_properties(prediction_error.cc translated_windows.cc census.cc PROPERTIES
     COMPILE_OPTIONS "-march=native;-ffp-contract=off" COMPILE_DEFINITIONS EIGEN_MAX_ALIGN_BYTES=16)
 endif()
 
