@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/rank_transform.h"
 #include "matchers/blocks/subpixel.h"
 #include "matchers/blocks/uniqueness.h"
 #include "matchers/registry.h"
@@ -47,12 +48,18 @@ const core::ParamTable<LocalMatcherOptions>& LocalParams() {
                "shiftable windows: best window centred within this many pixels in x and y "
                "(0 = centred windows only)")
           .Add(&O::texture, "texture", {0, 255},
-               "leave pixels whose window's standard deviation of the matched signal (luma, or "
-               "the prefiltered response) is below this without estimate (0 = off)")
+               "leave pixels whose window's standard deviation of the matched signal (luma, "
+               "the prefiltered response or ncc's ranks) is below this without estimate (0 = off)")
           .Add(&O::speckle_size, "speckle_size", {0, 1 << 20},
                "remove regions of similar disparity (|step| <= 1) smaller than this (0 = off)")
           .Add(&O::fill_holes, "fill_holes",
-               "fill invalid pixels with the background (smaller) neighbouring disparity");
+               "fill invalid pixels with the background (smaller) neighbouring disparity")
+          .Add(&O::rank_window, "rank_window", {0, 11},
+               "ncc: correlate the rank transform of luma over this odd window (3..11) "
+               "instead of luma (0 = luma, the study's plain ZNCC)")
+          // Added later: the job keys of sad, ssd and shd (always 0) stay as
+          // they were; ncc's change with its new speckle_size.
+          .OmittedAtDefault();
   return table;
 }
 
@@ -61,11 +68,11 @@ std::vector<std::string> UnusedParams(LocalCost cost) {
   switch (cost) {
     case LocalCost::kSad:
     case LocalCost::kSsd:
-      return {"census_width", "census_height"};
+      return {"census_width", "census_height", "rank_window"};
     case LocalCost::kNcc:
       return {"use_color", "prefilter_cap", "truncation", "census_width", "census_height"};
     case LocalCost::kCensus:
-      return {"use_color", "prefilter_cap", "truncation"};
+      return {"use_color", "prefilter_cap", "truncation", "rank_window"};
   }
   return {};
 }
@@ -89,6 +96,18 @@ LocalMatcherOptions LocalDefaults(LocalCost cost) {
   }
   // NCC and census match luma itself: the Sobel prefilter applies to SAD/SSD only.
   if (cost == LocalCost::kNcc || cost == LocalCost::kCensus) o.prefilter_cap = 0;
+  if (cost == LocalCost::kNcc) {
+    // The ZNCC of raw luma lost to sad by 4-7 points on 2003 teddy and cones
+    // (16.92 / 11.72 against 10.69 / 5.01): one high-contrast edge dominates
+    // a window's correlation (object borders fatten), and on weak texture
+    // it is matched at full weight. Ranks over 5x5 bound both. The window
+    // (11), the rank window (5) and the speckle size (100) were chosen by
+    // the mean over v2 and 2003 teddy and cones among rank windows 3 / 5 / 7,
+    // windows 9 / 11 / 13 and speckle sizes 0 / 100 / 150 / 200; Books was
+    // held out (README, "Every matcher beyond v2").
+    o.rank_window = 5;
+    o.speckle_size = 100;
+  }
   return o;
 }
 
@@ -103,6 +122,10 @@ std::string LocalMatcherOptions::Check() const {
     return "prefilter_cap=" + std::to_string(prefilter_cap) + " applies to sad and ssd only";
   if (truncation > 0 && (cost == LocalCost::kCensus || cost == LocalCost::kNcc))
     return "truncation=" + std::to_string(truncation) + " applies to sad and ssd only";
+  if (rank_window != 0 && (rank_window < 3 || rank_window % 2 == 0))
+    return "rank_window=" + std::to_string(rank_window) + " must be 0 (off) or odd and >= 3";
+  if (rank_window > 0 && cost != LocalCost::kNcc)
+    return "rank_window=" + std::to_string(rank_window) + " applies to ncc only";
   if (prefilter_cap > 0 && use_color)
     return "prefilter_cap=" + std::to_string(prefilter_cap) + " works on luma: set use_color=false";
   return "";
@@ -135,6 +158,9 @@ class CostModel {
         right8_ = r8;
         channels_ = 3;
       }
+    } else if (o.rank_window > 0) {
+      left8_ = RankTransform(core::ToLuma8(left), o.rank_window);
+      right8_ = RankTransform(core::ToLuma8(right), o.rank_window);
     } else {
       left8_ = Prefilter(core::ToLuma8(left), o.prefilter_cap);
       right8_ = Prefilter(core::ToLuma8(right), o.prefilter_cap);

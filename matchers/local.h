@@ -41,11 +41,18 @@ struct LocalMatcherOptions {
   // Shiftable windows (taxonomy section 4.2): the aggregated cost is the
   // minimum over windows centred up to this many pixels away in x and y.
   int shiftable = 2;
-  // Windows whose standard deviation of the matched signal (luma, or the
-  // prefiltered response) is below this are too textureless to match: no
-  // estimate (filled later if requested).
+  // Windows whose standard deviation of the matched signal (luma, the
+  // prefiltered response, or ncc's ranks) is below this are too textureless
+  // to match: no estimate (filled later if requested). Ranks of a flat patch
+  // are flat too, but sensor noise spreads them, so on ranks it rarely fires.
   double texture = 2;
   bool fill_holes = false;  // fill invalid pixels by background (FillHolesByBackground)
+  // ncc: correlate the rank transform of luma over this odd window
+  // (blocks/rank_transform.h) instead of luma itself; 0 = luma, the study's
+  // plain ZNCC. Ranks keep only the order of intensities: one bright edge or
+  // specularity can no longer dominate a window's correlation, and the match
+  // becomes invariant to any monotone brightness change, not only to gain.
+  int rank_window = 0;
 
   std::string Check() const;
 };

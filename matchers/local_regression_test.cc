@@ -70,6 +70,13 @@ std::map<std::string, std::string> OldSsd(std::map<std::string, std::string> par
   return params;
 }
 
+// ncc as it shipped before it correlated ranks (luma, no speckle removal),
+// with `params` on top.
+std::map<std::string, std::string> OldNcc(std::map<std::string, std::string> params) {
+  params.insert({{"rank_window", "0"}, {"speckle_size", "0"}});
+  return params;
+}
+
 // Parameter sets: shipped defaults; each extra off; other window sizes
 // (including ones whose sums no longer fit 16 bits); a minimum disparity;
 // colour, raw luma and other census shapes; post-processing.
@@ -108,14 +115,19 @@ const std::vector<Case>& Cases() {
       // The shipped defaults (truncated differences), recorded when they were
       // introduced; TruncatedCostsMatchBruteForce checks that path exactly.
       {"ssd", {}, 0, 0xe81acb7d3f5a5f9eull},
-      {"ncc", {}, 0, 0xfa2a9847afbc74c8ull},
-      {"ncc",
-       {{"shiftable", "0"}, {"uniqueness", "0"}, {"texture", "0"}},
-       0,
+      // ncc's defaults before ranks, pinned so that the reference hashes
+      // still apply.
+      {"ncc", OldNcc({}), 0, 0xfa2a9847afbc74c8ull},
+      {"ncc", OldNcc({{"shiftable", "0"}, {"uniqueness", "0"}, {"texture", "0"}}), 0,
        0x5ec716f5f29bd95cull},
-      {"ncc", {{"window", "5"}}, 5, 0xf60eed400356d22aull},
-      {"ncc", {{"uniqueness", "0"}}, 0, 0xbdda0fd9e090d0f7ull},
-      {"ncc", {{"texture", "12"}}, 0, 0xfa2a9847afbc74c8ull},
+      {"ncc", OldNcc({{"window", "5"}}), 5, 0xf60eed400356d22aull},
+      {"ncc", OldNcc({{"uniqueness", "0"}}), 0, 0xbdda0fd9e090d0f7ull},
+      {"ncc", OldNcc({{"texture", "12"}}), 0, 0xfa2a9847afbc74c8ull},
+      // The shipped defaults (ranks over 5x5, speckles removed), recorded
+      // when they were introduced; RankTransform's test checks the ranks
+      // against their definition.
+      {"ncc", {}, 0, 0x5a3bf096bc0ca1a4ull},
+      {"ncc", {{"rank_window", "3"}, {"speckle_size", "0"}}, 4, 0x20a034d28cbac655ull},
       {"shd", {}, 0, 0x22d4d2d1d749e3b8ull},
       {"shd",
        {{"shiftable", "0"}, {"uniqueness", "0"}, {"texture", "0"}},
@@ -159,6 +171,8 @@ TEST(LocalRegression, BothRawMapsAreBitIdenticalToTheReference) {
     core::ParamSet params = MatcherRegistry::Global().Params(name);
     if (name == "ssd")
       for (const auto& [key, value] : OldSsd({})) params.Set(key, value);
+    if (name == "ncc")
+      for (const auto& [key, value] : OldNcc({})) params.Set(key, value);
     const LocalCost cost = name == "sad"   ? LocalCost::kSad
                            : name == "ssd" ? LocalCost::kSsd
                            : name == "ncc" ? LocalCost::kNcc
