@@ -730,7 +730,9 @@ void RegisterLocalMatchers(MatcherRegistry& registry) {
   RegisterLocal(registry, "ssd", LocalCost::kSsd,
                 "sum of squared differences over a square window, winner-take-all", kTaxonomy);
   RegisterLocal(registry, "ncc", LocalCost::kNcc,
-                "zero-mean normalised cross-correlation over a square window", kTaxonomy);
+                "zero-mean normalised cross-correlation of luma ranks over a square window "
+                "(rank_window=0 speckle_size=0: of luma, the study's)",
+                kTaxonomy + "; ranks: Zabih & Woodfill, ECCV 1994");
   RegisterLocal(registry, "shd", LocalCost::kCensus,
                 "census transform matched by Hamming distance, aggregated over a square window",
                 "Zabih & Woodfill, ECCV 1994 (census); the study's eq. 6");
