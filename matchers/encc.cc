@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "matchers/blocks/rank_transform.h"
 #include "matchers/blocks/uniqueness.h"
 #include "matchers/blocks/winner_take_all.h"
 #include "matchers/registry.h"
@@ -32,13 +33,25 @@ const core::ParamTable<EnccOptions>& EnccParams() {
                "percent margin of the best score's distance to 1 over any non-adjacent "
                "disparity (0 = off)")
           .Add(&O::lr_check, "lr_check", "invalidate pixels failing the left-right check")
-          .Add(&O::lr_max_diff, "lr_max_diff", {0, 1000}, "largest left-right disagreement kept");
+          .Add(&O::lr_max_diff, "lr_max_diff", {0, 1000}, "largest left-right disagreement kept")
+          .Add(&O::speckle_size, "speckle_size", {0, 1 << 20},
+               "remove regions of similar disparity (|step| <= 1) smaller than this (0 = off, "
+               "the paper's)")
+          .Add(&O::rank_window, "rank_window", {0, 11},
+               "correlate the rank transform of luma over this odd window (3..11) instead of "
+               "luma (0 = luma, the paper's)")
+          .OmittedAtDefault();
   return table;
 }
 
 }  // namespace
 
-std::string EnccOptions::Check() const { return EnccParams().Check(*this); }
+std::string EnccOptions::Check() const {
+  if (std::string why = EnccParams().Check(*this); !why.empty()) return why;
+  if (rank_window != 0 && (rank_window < 3 || rank_window % 2 == 0))
+    return "rank_window=" + std::to_string(rank_window) + " must be 0 (off) or odd and >= 3";
+  return "";
+}
 
 EnccStep EnccClosedForm(double rho, double rho1, double a, double lambda) {
   // Correlation of l with (1 - t) r_d + t r_(d+1) is maximal where the
@@ -84,8 +97,13 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
   // beyond dmax) lies inside: sums at interior positions never see a border.
   const int pad_left = h + dmax + 2;
   cv::Mat lf, rf;
-  core::ToLumaFloat(in.left).convertTo(lf, CV_64F);
-  core::ToLumaFloat(in.right).convertTo(rf, CV_64F);
+  if (opt.rank_window > 0) {
+    RankTransform(core::ToLuma8(in.left), opt.rank_window).convertTo(lf, CV_64F);
+    RankTransform(core::ToLuma8(in.right), opt.rank_window).convertTo(rf, CV_64F);
+  } else {
+    core::ToLumaFloat(in.left).convertTo(lf, CV_64F);
+    core::ToLumaFloat(in.right).convertTo(rf, CV_64F);
+  }
   if (opt.prefilter_sigma > 0) {
     cv::GaussianBlur(lf, lf, cv::Size(0, 0), opt.prefilter_sigma);
     cv::GaussianBlur(rf, rf, cv::Size(0, 0), opt.prefilter_sigma);
@@ -190,6 +208,7 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
       },
       4);
   if (opt.lr_check) core::LeftRightCheck(left, right, static_cast<float>(opt.lr_max_diff));
+  if (opt.speckle_size > 0) core::RemoveSpeckles(left, opt.speckle_size, 1.0f);
   MatchResult result;
   result.disparity = left;
   return result;
@@ -197,7 +216,9 @@ MatchResult EnccMatcher::Match(const MatchInput& in) const {
 
 void RegisterEnccMatcher(MatcherRegistry& registry) {
   registry.Register(TableMatcherInfo<EnccMatcher>(
-      "encc", "enhanced correlation coefficient: interpolated zero-mean NCC, closed-form subpixel",
+      "encc",
+      "enhanced correlation coefficient: interpolated zero-mean NCC, closed-form subpixel "
+      "(speckle_size=0: the paper's method)",
       "Psarakis & Evangelidis, ICCV 2005", true, EnccParams(), EnccOptions{}));
 }
 

@@ -25,6 +25,16 @@ struct EnccOptions {
   double uniqueness = 30;  // percent margin over any non-adjacent disparity (0 = off)
   bool lr_check = true;    // invalidate pixels failing the left-right check
   double lr_max_diff = 1;  // largest disagreement kept, pixels
+  // Regions of similar disparity smaller than this many pixels are removed
+  // after the left-right check (0 = off, the paper's method). 50 was chosen
+  // by the mean over v2 and 2003 teddy and cones among 0 / 50 / 100 / 150 /
+  // 200; Books was held out (README, "Every matcher beyond v2").
+  int speckle_size = 50;
+  // Correlate the rank transform of luma over this odd window
+  // (blocks/rank_transform.h) instead of luma; 0 = luma, the paper's. Off by
+  // default: on v2 and 2003 it helps as much as for ncc, but the held-out
+  // Books gets worse and ranks undo the closed form's subpixel advantage.
+  int rank_window = 0;
 
   std::string Check() const;  // "" when valid
 };

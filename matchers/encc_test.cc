@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/disparity_ops.h"
@@ -151,22 +153,62 @@ TEST(EnccRegistry, RangeDeterminismAndOptions) {
       EXPECT_TRUE(std::isnan(v) || (v >= 1.5f && v <= 20.5f));
     }
   EXPECT_THROW(MatcherRegistry::Global().Create("encc", {{"window", "8"}}), core::InputError);
+  EXPECT_THROW(MatcherRegistry::Global().Create("encc", {{"rank_window", "4"}}), core::InputError);
 }
 
+// Ranks (off by default) still find a uniform shift, independently of the
+// thread count.
+TEST(EnccMatcher, RanksFindAUniformShift) {
+  const cv::Mat texture = SmoothTexture(160, 80, 5);
+  cv::Mat left, right;
+  ShiftedPair(texture, 6, &left, &right);
+  const auto m = MatcherRegistry::Global().Create("encc", {{"rank_window", "5"}});
+  cv::Mat one;
+  {
+    core::ThreadLimit limit(1);
+    one = m->Match({left, right, 0, 16}).disparity;
+  }
+  const cv::Mat all = m->Match({left, right, 0, 16}).disparity;
+  EXPECT_EQ(std::memcmp(one.data, all.data, one.total() * one.elemSize()), 0);
+  int good = 0, n = 0;
+  for (int y = 8; y < all.rows - 8; ++y)
+    for (int x = 24; x < all.cols - 8; ++x, ++n)
+      good += std::abs(all.at<float>(y, x) - 6.0f) < 0.5f;
+  EXPECT_GT(good, 0.9 * n);
+}
+
+// The paper's claim: the interpolated correlation and its closed-form step
+// are more accurate at half a pixel than NCC with a parabola fit, both on
+// luma. Checked for the paper's plain encc and for the shipped one (speckles
+// removed), each against the study's plain ZNCC (ncc on luma, as it shipped
+// before ranks: the 0.5 px target figures). ncc's shipped ranks are better
+// at 0.5 px than either (README), so they are not the reference here.
 TEST(EnccMiddlebury, BeatsNccAtHalfPixel) {
   THIRDEYE_REQUIRE_DATA(root, "middlebury/v2");
-  const auto encc = MatcherRegistry::Global().Create("encc");
-  const auto ncc = MatcherRegistry::Global().Create("ncc");
-  for (const char* scene : {"tsukuba", "venus", "teddy", "cones"}) {
-    const io::TripletFrame f = io::OpenMiddleburyV2(root + "/" + scene)->LoadFrame(0);
-    const MatchInput in{f.left, f.right, 0, f.max_disparity};
-    cv::Mat e_map = encc->Match(in).disparity, c_map = ncc->Match(in).disparity;
-    core::FillHolesByBackground(e_map);
-    core::FillHolesByBackground(c_map);
-    const double e = testing::BadNonocc(e_map, f, 0.5);
-    const double c = testing::BadNonocc(c_map, f, 0.5);
-    std::printf("%s: encc %.2f %% vs ncc %.2f %% bad > 0.5 px nonocc\n", scene, e, c);
-    EXPECT_LT(e, c) << scene;
+  struct Pair {
+    const char* name;
+    std::map<std::string, std::string> encc, ncc;
+  };
+  const std::map<std::string, std::string> plain_ncc = {{"rank_window", "0"},
+                                                        {"speckle_size", "0"}};
+  const std::vector<Pair> pairs = {
+      {"plain", {{"speckle_size", "0"}}, plain_ncc},
+      {"shipped", {}, plain_ncc},
+  };
+  for (const Pair& p : pairs) {
+    const auto encc = MatcherRegistry::Global().Create("encc", p.encc);
+    const auto ncc = MatcherRegistry::Global().Create("ncc", p.ncc);
+    for (const char* scene : {"tsukuba", "venus", "teddy", "cones"}) {
+      const io::TripletFrame f = io::OpenMiddleburyV2(root + "/" + scene)->LoadFrame(0);
+      const MatchInput in{f.left, f.right, 0, f.max_disparity};
+      cv::Mat e_map = encc->Match(in).disparity, c_map = ncc->Match(in).disparity;
+      core::FillHolesByBackground(e_map);
+      core::FillHolesByBackground(c_map);
+      const double e = testing::BadNonocc(e_map, f, 0.5);
+      const double c = testing::BadNonocc(c_map, f, 0.5);
+      std::printf("%s %s: encc %.2f %% vs ncc %.2f %% bad > 0.5 px nonocc\n", p.name, scene, e, c);
+      EXPECT_LT(e, c) << p.name << " " << scene;
+    }
   }
 }
 
