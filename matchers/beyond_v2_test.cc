@@ -103,6 +103,25 @@ TEST_P(DefaultsBeyondV2, ElasDefaultBeatsRoboticsPreset) {
   EXPECT_LT(shipped, robotics) << scene.name;
 }
 
+// ncc now correlates ranks and removes speckles, encc removes speckles; both
+// defaults were chosen on v2 and 2003, Books held out. They still miss sad on
+// 2003 cones and Books (ncc) and on all three (encc; the notes give the
+// figures), so the rule is not asserted for them; that the defaults beat the
+// study's plain forms on every scene, Books included, is.
+TEST_P(DefaultsBeyondV2, CorrelationDefaultsBeatThePlainForms) {
+  const Scene& scene = GetParam();
+  THIRDEYE_REQUIRE_DATA(dir, scene.relative);
+  const io::TripletFrame f = Load(scene, dir);
+  const double ncc = Bad1("ncc", {}, f);
+  const double ncc_plain = Bad1("ncc", {{"rank_window", "0"}, {"speckle_size", "0"}}, f);
+  const double encc = Bad1("encc", {}, f);
+  const double encc_plain = Bad1("encc", {{"speckle_size", "0"}}, f);
+  std::printf("%s: ncc %.2f %% (plain %.2f %%), encc %.2f %% (plain %.2f %%)\n", scene.name, ncc,
+              ncc_plain, encc, encc_plain);
+  EXPECT_LT(ncc, ncc_plain) << scene.name;
+  EXPECT_LT(encc, encc_plain) << scene.name;
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, DefaultsBeyondV2, ::testing::ValuesIn(kScenes),
                          [](const auto& info) { return std::string(info.param.name); });
 
