@@ -32,8 +32,9 @@ struct EnccOptions {
   int speckle_size = 50;
   // Correlate the rank transform of luma over this odd window
   // (blocks/rank_transform.h) instead of luma; 0 = luma, the paper's. Off by
-  // default: on v2 and 2003 it helps as much as for ncc, but the held-out
-  // Books gets worse and ranks undo the closed form's subpixel advantage.
+  // default: it helps on 2003 as for ncc, but ranks are piecewise constant,
+  // so the linear interpolation the closed form assumes fails for them and
+  // the v2 half-pixel target is missed on tsukuba.
   int rank_window = 0;
 
   std::string Check() const;  // "" when valid
