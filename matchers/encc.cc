@@ -39,8 +39,7 @@ const core::ParamTable<EnccOptions>& EnccParams() {
                "the paper's)")
           .Add(&O::rank_window, "rank_window", {0, 11},
                "correlate the rank transform of luma over this odd window (3..11) instead of "
-               "luma (0 = luma, the paper's)")
-          .OmittedAtDefault();
+               "luma (0 = luma, the paper's)");
   return table;
 }
 
@@ -48,8 +47,7 @@ const core::ParamTable<EnccOptions>& EnccParams() {
 
 std::string EnccOptions::Check() const {
   if (std::string why = EnccParams().Check(*this); !why.empty()) return why;
-  if (rank_window != 0 && (rank_window < 3 || rank_window % 2 == 0))
-    return "rank_window=" + std::to_string(rank_window) + " must be 0 (off) or odd and >= 3";
+  if (std::string why = RankWindowProblem(rank_window); !why.empty()) return why;
   return "";
 }
 

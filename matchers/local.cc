@@ -56,10 +56,7 @@ const core::ParamTable<LocalMatcherOptions>& LocalParams() {
                "fill invalid pixels with the background (smaller) neighbouring disparity")
           .Add(&O::rank_window, "rank_window", {0, 11},
                "ncc: correlate the rank transform of luma over this odd window (3..11) "
-               "instead of luma (0 = luma, the study's plain ZNCC)")
-          // Added later: the job keys of sad, ssd and shd (always 0) stay as
-          // they were; ncc's change with its new speckle_size.
-          .OmittedAtDefault();
+               "instead of luma (0 = luma, the study's plain ZNCC)");
   return table;
 }
 
@@ -122,8 +119,7 @@ std::string LocalMatcherOptions::Check() const {
     return "prefilter_cap=" + std::to_string(prefilter_cap) + " applies to sad and ssd only";
   if (truncation > 0 && (cost == LocalCost::kCensus || cost == LocalCost::kNcc))
     return "truncation=" + std::to_string(truncation) + " applies to sad and ssd only";
-  if (rank_window != 0 && (rank_window < 3 || rank_window % 2 == 0))
-    return "rank_window=" + std::to_string(rank_window) + " must be 0 (off) or odd and >= 3";
+  if (std::string why = RankWindowProblem(rank_window); !why.empty()) return why;
   if (rank_window > 0 && cost != LocalCost::kNcc)
     return "rank_window=" + std::to_string(rank_window) + " applies to ncc only";
   if (prefilter_cap > 0 && use_color)

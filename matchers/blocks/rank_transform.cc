@@ -8,6 +8,12 @@
 
 namespace thirdeye::matchers {
 
+std::string RankWindowProblem(int side) {
+  if (side != 0 && (side < 3 || side % 2 == 0))
+    return "rank_window=" + std::to_string(side) + " must be 0 (off) or odd and >= 3";
+  return "";
+}
+
 cv::Mat RankTransform(const cv::Mat& luma8, int side) {
   if (luma8.type() != CV_8UC1)
     throw core::InputError("RankTransform: expected an 8-bit single-channel image");

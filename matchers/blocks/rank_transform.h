@@ -7,8 +7,13 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace thirdeye::matchers {
+
+// "" when `side` is a valid rank window for a matcher option (0 = off, else
+// odd and >= 3; the upper bound is the option's range), else why not.
+std::string RankWindowProblem(int side);
 
 // Mid-ranks of an 8-bit single-channel image over a side x side window
 // (odd, 3..11), borders replicated: 2 * #darker + #equal neighbours, in

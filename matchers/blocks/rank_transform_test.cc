@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <random>
+#include <string>
 
 #include "core/error.h"
 
@@ -20,8 +21,8 @@ int BruteRank(const cv::Mat& img, int y, int x, int side) {
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
       if (dy == 0 && dx == 0) continue;
-      const int v = img.at<uint8_t>(std::clamp(y + dy, 0, img.rows - 1),
-                                    std::clamp(x + dx, 0, img.cols - 1));
+      const int v =
+          img.at<uint8_t>(std::clamp(y + dy, 0, img.rows - 1), std::clamp(x + dx, 0, img.cols - 1));
       rank += v < c ? 2 : v == c ? 1 : 0;
     }
   return rank;
@@ -33,7 +34,8 @@ TEST(RankTransform, MatchesTheDefinitionIncludingBordersAndTies) {
   std::uniform_int_distribution<int> level(0, 5);
   cv::Mat img(13, 17, CV_8U);
   for (int y = 0; y < img.rows; ++y)
-    for (int x = 0; x < img.cols; ++x) img.at<uint8_t>(y, x) = static_cast<uint8_t>(40 * level(rng));
+    for (int x = 0; x < img.cols; ++x)
+      img.at<uint8_t>(y, x) = static_cast<uint8_t>(40 * level(rng));
   for (int side : {3, 5, 11}) {
     const cv::Mat rank = RankTransform(img, side);
     ASSERT_EQ(rank.type(), CV_8U);
@@ -50,7 +52,8 @@ TEST(RankTransform, FlatPatchIsTheMiddleValueAndMonotoneChangesDoNotMatter) {
   EXPECT_EQ(cv::countNonZero(rank != 24), 0);  // 24 = side^2 - 1
   cv::Mat img(9, 12, CV_8U);
   for (int y = 0; y < img.rows; ++y)
-    for (int x = 0; x < img.cols; ++x) img.at<uint8_t>(y, x) = static_cast<uint8_t>((x * 7 + y * 13) % 50);
+    for (int x = 0; x < img.cols; ++x)
+      img.at<uint8_t>(y, x) = static_cast<uint8_t>((x * 7 + y * 13) % 50);
   cv::Mat brighter = img * 3 + 20;  // monotone: 3 v + 20 <= 170
   EXPECT_EQ(cv::countNonZero(RankTransform(img, 5) != RankTransform(brighter, 5)), 0);
 }
@@ -60,6 +63,10 @@ TEST(RankTransform, RejectsBadWindowsAndImages) {
   EXPECT_THROW(RankTransform(img, 4), core::InputError);
   EXPECT_THROW(RankTransform(img, 13), core::InputError);
   EXPECT_THROW(RankTransform(cv::Mat(5, 5, CV_8UC3), 5), core::InputError);
+  EXPECT_EQ(RankWindowProblem(0), "");
+  EXPECT_EQ(RankWindowProblem(5), "");
+  EXPECT_NE(RankWindowProblem(1).find("rank_window=1"), std::string::npos);
+  EXPECT_NE(RankWindowProblem(4), "");
 }
 
 }  // namespace
