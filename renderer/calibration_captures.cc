@@ -105,8 +105,8 @@ CalibrationCaptureConfig ParseCalibrationConfig(const io::ConfigMap& root) {
   c.max_tilt_deg = root.GetDouble("max_tilt_deg", c.max_tilt_deg);
   c.supersample = static_cast<int>(root.GetInt("supersample", c.supersample));
   c.exposure = root.GetDouble("exposure", c.exposure);
-  c.sensor.vignetting = 0.15;
-  if (auto s = root.GetOptionalMap("sensor")) c.sensor = ParseSensorOptions(*s);
+  c.sensor.vignetting = 0.15;  // a lens for board captures; a `sensor:` map may set it
+  if (auto s = root.GetOptionalMap("sensor")) c.sensor = ParseSensorOptions(*s, c.sensor);
   root.RejectUnknownKeys();
   if (auto why = c.Check(); !why.empty()) throw core::InputError(why, root.Where());
   return c;

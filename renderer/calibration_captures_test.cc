@@ -33,6 +33,19 @@ sensor: {auto_exposure: "off", white_balance: none, noise: false}
   return ParseCalibrationConfig(io::ConfigMap::LoadString(yaml, "cal.yaml"));
 }
 
+TEST(CalibrationCapturesTest, ASensorMapKeepsTheBoardLensDefaults) {
+  // SmallConfig's sensor map sets other keys: the captures' own vignetting
+  // stays, and the map's keys apply.
+  const CalibrationCaptureConfig c = SmallConfig();
+  EXPECT_DOUBLE_EQ(c.sensor.vignetting, 0.15);
+  EXPECT_FALSE(c.sensor.noise);
+  const CalibrationCaptureConfig set = ParseCalibrationConfig(io::ConfigMap::LoadString(
+      "mode: calibration\ncameras:\n  left: {width: 64, height: 48, fx: 60, fy: 60, cx: 31.5, "
+      "cy: 23.5}\nsensor: {vignetting: 0.3}\n",
+      "cal.yaml"));
+  EXPECT_DOUBLE_EQ(set.sensor.vignetting, 0.3);
+}
+
 TEST(CalibrationCapturesTest, CornersAppearWhereTheTrueRigProjectsThem) {
   core::Progress::SetEnabled(false);
   const CalibrationCaptureConfig c = SmallConfig();

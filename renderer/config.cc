@@ -344,8 +344,7 @@ RigSpec ParseRigSpec(const io::ConfigMap& m) {
   return rig;
 }
 
-SensorOptions ParseSensorOptions(const io::ConfigMap& m) {
-  SensorOptions o;
+SensorOptions ParseSensorOptions(const io::ConfigMap& m, SensorOptions o) {
   io::ReadParams(m, SensorParams(), &o);
   m.RejectUnknownKeys();
   return o;

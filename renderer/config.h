@@ -23,7 +23,8 @@ RenderConfig LoadRenderConfig(const std::string& path,
 
 // Parts shared with the calibration captures.
 RigSpec ParseRigSpec(const io::ConfigMap& map);
-SensorOptions ParseSensorOptions(const io::ConfigMap& map);
+// The keys of a `sensor:` map over `base` (the keys not given keep its values).
+SensorOptions ParseSensorOptions(const io::ConfigMap& map, SensorOptions base = {});
 
 // The `lighting:` map as a typed description (no scene is touched); the
 // scene's lights come from BuildLighting (renderer/lighting.h).
