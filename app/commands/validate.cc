@@ -17,6 +17,7 @@
 // with bootstrap intervals, Pearson r, best-entry agreement, the verdict
 // (can N(t) be trusted here, and which entry wins by each) and paired
 // Wilcoxon tests between entries.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -144,6 +145,17 @@ void Run(const ValidateArgs& a) {
                 f.best_by_ground_truth.c_str(), f.same_best ? "" : "  (differ)");
   std::printf("decisive-pair agreement (gap %g points, 95 %% bootstrap over frames): %s\n",
               rep.decisive_gap, eval::DescribeDecisiveAgreement(rep).c_str());
+  std::printf("agreement by ground-truth gap (points of bad1: agreement of pairs):");
+  for (const auto& b : rep.by_gap) {
+    const std::string band = std::isfinite(b.to) ? std::to_string(static_cast<int>(b.from)) + "-" +
+                                                       std::to_string(static_cast<int>(b.to))
+                                                 : ">=" + std::to_string(static_cast<int>(b.from));
+    if (b.pairs)
+      std::printf("  %s: %.2f of %lld", band.c_str(), b.agreement, static_cast<long long>(b.pairs));
+    else
+      std::printf("  %s: none", band.c_str());
+  }
+  std::printf("\n");
   std::printf(
       "Spearman rho mean %.3f [%.3f, %.3f], Kendall tau mean %.3f [%.3f, %.3f] over %lld "
       "frames (95 %% bootstrap)\n",
