@@ -32,4 +32,8 @@ class ThreadLimit {
 
 int HardwareThreads();
 
+// The threads parallel loops may use now: the innermost ThreadLimit in
+// force, else every hardware thread.
+int ActiveThreads();
+
 }  // namespace thirdeye::core

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <type_traits>
@@ -217,6 +218,50 @@ class CostModel {
     }
   }
 
+  // The same update with the disparity innermost, for the narrow engine:
+  // col[x * stride + di] += raw(y_in, x, dmin + di) - raw(y_out, x, dmin + di)
+  // for di in [0, nd) (y_out < 0: add only). Each pixel's nd terms then read
+  // a contiguous run of a reversed right row, so the loop over di vectorises.
+  void UpdateColumnsByPixel(int y_in, int y_out, int dmin, int nd, int stride,
+                            uint16_t* col) const {
+    switch (opt_.cost) {
+      case LocalCost::kSad: {
+        auto absdiff = [](uint8_t a, uint8_t b) -> uint8_t {
+          return a > b ? static_cast<uint8_t>(a - b) : static_cast<uint8_t>(b - a);
+        };
+        if (opt_.truncation == 0)
+          return UpdateDiffByPixel(y_in, y_out, dmin, nd, stride, col, absdiff);
+        const uint8_t t = static_cast<uint8_t>(opt_.truncation);
+        return UpdateDiffByPixel(
+            y_in, y_out, dmin, nd, stride, col,
+            [=](uint8_t a, uint8_t b) -> uint8_t { return std::min(absdiff(a, b), t); });
+      }
+      case LocalCost::kSsd: {
+        if (opt_.truncation == 0)
+          return UpdateDiffByPixel(y_in, y_out, dmin, nd, stride, col,
+                                   [](int a, int b) { return (a - b) * (a - b); });
+        const int t = opt_.truncation;
+        return UpdateDiffByPixel(y_in, y_out, dmin, nd, stride, col, [t](int a, int b) {
+          const int e = std::min(std::abs(a - b), t);
+          return e * e;
+        });
+      }
+      case LocalCost::kCensus: {
+        auto row = [&](const std::vector<uint64_t>& c, int y) {
+          return y < 0 ? nullptr : &c[static_cast<size_t>(y) * w_];
+        };
+        auto op = [](uint64_t a, uint64_t b) { return __builtin_popcountll(a ^ b); };
+        thread_local std::vector<uint64_t> rev_in, rev_out;
+        return UpdateRowByPixel(row(census_l_, y_in), row(census_r_, y_in), row(census_l_, y_out),
+                                row(census_r_, y_out), 1, 0, dmin, nd, stride, col, op, rev_in,
+                                rev_out);
+      }
+      case LocalCost::kNcc:
+        break;
+    }
+    THIRDEYE_CHECK_MSG(false, "the narrow engine serves sad, ssd and shd only");
+  }
+
   // Costs of row y at disparity d for x >= d from the window sums (x < d is
   // left to the caller).
   void FinalizeRow(int y, int d, const int32_t* sums, float* cost) const {
@@ -276,6 +321,54 @@ class CostModel {
       col[x] = static_cast<S>(col[x] + op(li[x], ri[0]) - op(lo[x], ro[0]));
     for (int x = split; x < w_; ++x)
       col[x] = static_cast<S>(col[x] + op(li[x], ri[x - d]) - op(lo[x], ro[x - d]));
+  }
+
+  template <typename Op>
+  void UpdateDiffByPixel(int y_in, int y_out, int dmin, int nd, int stride, uint16_t* col,
+                         Op op) const {
+    const uint8_t* li = left8_.ptr<uint8_t>(y_in);
+    const uint8_t* ri = right8_.ptr<uint8_t>(y_in);
+    const uint8_t* lo = y_out < 0 ? nullptr : left8_.ptr<uint8_t>(y_out);
+    const uint8_t* ro = y_out < 0 ? nullptr : right8_.ptr<uint8_t>(y_out);
+    thread_local std::vector<uint8_t> rev_in, rev_out;
+    // Colour: one pass per channel; the uint16_t sums wrap exactly as the
+    // per-pixel channel sum of the other engine does.
+    for (int k = 0; k < channels_; ++k)
+      UpdateRowByPixel(li, ri, lo, ro, channels_, k, dmin, nd, stride, col, op, rev_in, rev_out);
+  }
+
+  // rev[u] = right(max(w - 1 - u, 0)) for u in [0, w + dmax): right pixel
+  // x - d (its first column replicated left of the image) is
+  // rev[w - 1 - x + d], ascending in d.
+  template <typename T>
+  void ReverseRow(const T* right, int channels, int channel, int dmax, std::vector<T>& rev) const {
+    rev.resize(static_cast<size_t>(w_) + dmax);
+    for (int u = 0; u < w_ + dmax; ++u)
+      rev[u] = right[static_cast<size_t>(channels) * std::max(w_ - 1 - u, 0) + channel];
+  }
+
+  // One channel of interleaved rows (`channels` values per pixel).
+  template <typename T, typename Op>
+  void UpdateRowByPixel(const T* li, const T* ri, const T* lo, const T* ro, int channels,
+                        int channel, int dmin, int nd, int stride, uint16_t* col, Op op,
+                        std::vector<T>& rev_in, std::vector<T>& rev_out) const {
+    const int dmax = dmin + nd - 1;
+    ReverseRow(ri, channels, channel, dmax, rev_in);
+    if (lo) ReverseRow(ro, channels, channel, dmax, rev_out);
+    for (int x = 0; x < w_; ++x) {
+      uint16_t* __restrict c = col + static_cast<size_t>(x) * stride;
+      const size_t u = static_cast<size_t>(w_ - 1 - x + dmin);
+      const T l = li[static_cast<size_t>(channels) * x + channel];
+      const T* __restrict r = rev_in.data() + u;
+      if (lo == nullptr) {
+        for (int di = 0; di < nd; ++di) c[di] = static_cast<uint16_t>(c[di] + op(l, r[di]));
+        continue;
+      }
+      const T l_out = lo[static_cast<size_t>(channels) * x + channel];
+      const T* __restrict r_out = rev_out.data() + u;
+      for (int di = 0; di < nd; ++di)
+        c[di] = static_cast<uint16_t>(c[di] + op(l, r[di]) - op(l_out, r_out[di]));
+    }
   }
 
   // Horizontal Sobel response clipped to [-cap, cap] and offset into 0..2cap:
@@ -639,34 +732,306 @@ void MatchStrip(const CostModel& model, const LocalMatcherOptions& opt, int dmin
   for (int y = std::max(y0, yhi - sh); y < y1; ++y) decide(y);
 }
 
+// Disparities per block of the narrow engine. Each pixel's run of costs is
+// padded to a multiple of this; lanes past the range are scratch that no
+// decision reads.
+constexpr int kLaneBlock = 32;
+
+// kLaneBlock consecutive disparities of one pixel as one vector (the
+// GCC/Clang vector extension: one 512-bit register with AVX-512, two or four
+// narrower ones otherwise, the same values either way). Unsigned arithmetic
+// wraps modulo 2^16, as the engine's exact running sums require.
+using Lanes = uint16_t __attribute__((vector_size(2 * kLaneBlock)));
+
+inline void Load(Lanes& v, const uint16_t* p) { std::memcpy(&v, p, sizeof v); }
+inline void Store(uint16_t* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+
+// dst = the minimum over k < n (n >= 1) of src[k] + offset, over len lanes
+// (a multiple of kLaneBlock).
+inline void MinOfRows(const uint16_t* const* src, int n, size_t offset, int len, uint16_t* dst) {
+  for (int i0 = 0; i0 < len; i0 += kLaneBlock) {
+    Lanes acc, v;
+    Load(acc, src[0] + offset + i0);
+    for (int k = 1; k < n; ++k) {
+      Load(v, src[k] + offset + i0);
+      acc = v < acc ? v : acc;
+    }
+    Store(dst + i0, acc);
+  }
+}
+
+// dst = the minimum over k < n (n >= 1) of src + k * step, over len lanes.
+inline void MinOfStrided(const uint16_t* src, int n, int step, int len, uint16_t* dst) {
+  for (int i0 = 0; i0 < len; i0 += kLaneBlock) {
+    Lanes acc, v;
+    Load(acc, src + i0);
+    for (int k = 1; k < n; ++k) {
+      Load(v, src + static_cast<size_t>(k) * step + i0);
+      acc = v < acc ? v : acc;
+    }
+    Store(dst + i0, acc);
+  }
+}
+
+inline void CopyLanes(const uint16_t* src, int len, uint16_t* dst) {
+  for (int i0 = 0; i0 < len; i0 += kLaneBlock) {
+    Lanes v;
+    Load(v, src + i0);
+    Store(dst + i0, v);
+  }
+}
+
+// Working rows of one strip of the narrow engine (see MatchStripByPixel).
+struct ByPixelBuffers {
+  std::vector<uint16_t> colsum, ring, window, run, cost, rbest, rindex;
+};
+
+// The narrow engine: sad, ssd and shd whenever every window sum fits below
+// 65535. The same costs, winners and tie-breaks as MatchStrip, with the
+// disparity innermost: each pixel's nd costs are contiguous uint16_t, so
+// column sums, window sums (one add and one subtract per pixel as the window
+// slides along the row), shiftable minima and both winner-take-alls are
+// vector operations over disparities on data that stays in L1/L2, and no
+// cost plane is written out between passes.
+void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, int dmin, int dmax,
+                       int y0, int y1, cv::Mat& left_disp, cv::Mat& right_disp) {
+  using C = uint16_t;
+  constexpr C kNone = 0xffff;
+  const int w = model.width(), h = model.height();
+  const int r = opt.window / 2;
+  const int nd = dmax - dmin + 1;
+  const int sh = opt.shiftable;
+  const int stride = (nd + kLaneBlock - 1) / kLaneBlock * kLaneBlock;
+  const size_t row_len = static_cast<size_t>(w) * stride;
+  auto clamp_y = [h](int y) { return std::clamp(y, 0, h - 1); };
+  const int ylo = std::max(y0 - sh, 0), yhi = std::min(y1 + sh, h);
+  const int ring = 2 * sh + 1;
+  thread_local ByPixelBuffers buf;
+  buf.colsum.assign(row_len, 0);
+  buf.ring.resize(sh > 0 ? static_cast<size_t>(ring) * row_len : 0);
+  buf.window.resize(sh > 0 ? row_len : 0);
+  buf.run.resize(stride);
+  buf.cost.resize(stride);
+  // The right view's winners, reversed (entry w - 1 - x for right pixel x)
+  // so that the right pixels one left pixel reaches are contiguous in d;
+  // entries past w - 1 stand for right pixels left of the image and stay
+  // unused.
+  const size_t right_len = static_cast<size_t>(w) + dmin + stride;
+  buf.rbest.resize(right_len);
+  buf.rindex.resize(right_len);
+  C* colsum = buf.colsum.data();
+  for (int k = -r; k <= r; ++k)
+    model.UpdateColumnsByPixel(clamp_y(ylo + k), -1, dmin, nd, stride, colsum);
+  const float uniq = 1.0f + static_cast<float>(opt.uniqueness) / 100.0f;
+  Lanes iota;
+  for (int i = 0; i < kLaneBlock; ++i) iota[i] = static_cast<C>(i);
+
+  // No match at d for pixels left of d: lanes di > x - dmin.
+  auto mask_left_border = [&](int x, C* c) {
+    if (x < dmax) std::fill(c + std::max(x - dmin + 1, 0), c + nd, kNone);
+  };
+
+  // Both winner-take-alls for pixel x of row y from its final costs c.
+  auto decide_pixel = [&](int y, int x, const C* __restrict c) {
+    // Right pixel x - d sees left pixel x at d; its candidates arrive in
+    // increasing d, so strict < keeps the first minimum.
+    const size_t at = static_cast<size_t>(w - 1 - x + dmin);
+    C* rb = buf.rbest.data() + at;
+    C* ri = buf.rindex.data() + at;
+    for (int i0 = 0; i0 < stride; i0 += kLaneBlock) {
+      Lanes cost, best, index;
+      Load(cost, c + i0);
+      Load(best, rb + i0);
+      Load(index, ri + i0);
+      const Lanes di = iota + static_cast<C>(i0);
+      const auto better = (cost < best) & (di < static_cast<C>(nd));
+      best = better ? cost : best;
+      index = better ? di : index;
+      Store(rb + i0, best);
+      Store(ri + i0, index);
+    }
+    // The smallest (cost, index) key: the first minimum in increasing d.
+    uint32_t key = 0xffffffffu;
+    for (int di = 0; di < nd; ++di) {
+      const uint32_t k = (static_cast<uint32_t>(c[di]) << 16) | static_cast<uint32_t>(di);
+      key = k < key ? k : key;
+    }
+    // Decided without branches on the data (they would mispredict and stall
+    // the pipelined pixels): every test is computed, the write is selected.
+    const C b = static_cast<C>(key >> 16);
+    const int bi = static_cast<int>(key & 0xffffu);
+    bool keep = b != kNone;
+    if (opt.texture > 0) keep &= !model.Textureless(y, x);
+    if (opt.uniqueness > 0) {
+      uint32_t sec = kNone;
+      for (int di = 0; di < nd; ++di) {
+        // Indices within one step of the winner (|di - bi| <= 1) are skipped.
+        const uint32_t v = c[di] | (static_cast<unsigned>(di - bi + 1) <= 2u ? 0xffffu : 0u);
+        sec = v < sec ? v : sec;
+      }
+      keep &=
+          sec == kNone || PassesUniqueness(static_cast<float>(b), static_cast<float>(sec), uniq);
+    }
+    float d = static_cast<float>(dmin + bi);
+    if (opt.subpixel) {
+      // Neighbours read in range whatever bi is; used only when both exist.
+      const C cm = c[std::max(bi - 1, 0)], cp = c[std::min(bi + 1, nd - 1)];
+      const bool fit = bi > 0 && bi + 1 < nd && cm != kNone && cp != kNone;
+      const float offset =
+          ParabolaOffset(static_cast<float>(cm), static_cast<float>(b), static_cast<float>(cp));
+      d += fit ? offset : 0.0f;
+    }
+    float& out = left_disp.ptr<float>(y)[x];
+    out = keep ? d : out;
+  };
+  auto begin_row = [&] {
+    std::fill(buf.rbest.begin(), buf.rbest.end(), kNone);
+    std::fill(buf.rindex.begin(), buf.rindex.end(), kNone);
+  };
+  auto end_row = [&](int y) {
+    float* rout = right_disp.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const C i = buf.rindex[w - 1 - x];
+      rout[x] = i != kNone ? static_cast<float>(dmin + i) : kNaN;
+    }
+  };
+
+  // Window sums of the current row, pixel by pixel (borders replicated, as
+  // MatchStrip pads): emit(x, sums), with x < d masked.
+  auto window_sums = [&](auto&& emit) {
+    C* run = buf.run.data();
+    std::fill(run, run + stride, C{0});
+    for (int k = -r; k <= r; ++k) {
+      const C* c = colsum + static_cast<size_t>(std::clamp(k, 0, w - 1)) * stride;
+      for (int i0 = 0; i0 < stride; i0 += kLaneBlock) {
+        Lanes sum, add;
+        Load(sum, run + i0);
+        Load(add, c + i0);
+        Store(run + i0, sum + add);
+      }
+    }
+    for (int x = 0; x < w; ++x) {
+      if (x < dmax) {
+        C* masked = buf.cost.data();
+        CopyLanes(run, stride, masked);
+        mask_left_border(x, masked);
+        emit(x, static_cast<const C*>(masked));
+      } else {
+        emit(x, static_cast<const C*>(run));
+      }
+      if (x + 1 == w) break;
+      const C* in = colsum + static_cast<size_t>(std::min(x + r + 1, w - 1)) * stride;
+      const C* out = colsum + static_cast<size_t>(std::max(x - r, 0)) * stride;
+      for (int i0 = 0; i0 < stride; i0 += kLaneBlock) {
+        Lanes sum, add, sub;
+        Load(sum, run + i0);
+        Load(add, in + i0);
+        Load(sub, out + i0);
+        Store(run + i0, sum + add - sub);
+      }
+    }
+  };
+
+  // Shiftable windows: each row's window sums (buf.window) are reduced to
+  // their minimum over x within sh, kept in a ring of 2 sh + 1 rows; the
+  // decided row then takes the minimum of those over the rows within sh.
+  auto ring_row = [&](int y) { return buf.ring.data() + static_cast<size_t>(y % ring) * row_len; };
+  auto horizontal_min = [&](C* dst) {
+    const C* row = buf.window.data();
+    for (int x = 0; x < w; ++x) {
+      const int xa = std::max(x - sh, 0), xb = std::min(x + sh, w - 1);
+      MinOfStrided(row + static_cast<size_t>(xa) * stride, xb - xa + 1, stride, stride,
+                   dst + static_cast<size_t>(x) * stride);
+    }
+  };
+  std::vector<const C*> rows(ring);
+  auto decide_shiftable = [&](int y) {
+    begin_row();
+    const int ya = std::max(y - sh, ylo), yb = std::min(y + sh, yhi - 1);
+    for (int yy = ya; yy <= yb; ++yy) rows[yy - ya] = ring_row(yy);
+    C* c = buf.cost.data();
+    for (int x = 0; x < w; ++x) {
+      MinOfRows(rows.data(), yb - ya + 1, static_cast<size_t>(x) * stride, stride, c);
+      // Pixels left of d have no match at d, whatever window they borrow.
+      mask_left_border(x, c);
+      decide_pixel(y, x, c);
+    }
+    end_row(y);
+  };
+
+  for (int y = ylo; y < yhi; ++y) {
+    if (y > ylo)
+      model.UpdateColumnsByPixel(clamp_y(y + r), clamp_y(y - r - 1), dmin, nd, stride, colsum);
+    if (sh == 0) {
+      begin_row();
+      window_sums([&](int x, const C* a) { decide_pixel(y, x, a); });
+      end_row(y);
+      continue;
+    }
+    window_sums([&](int x, const C* a) {
+      CopyLanes(a, stride, buf.window.data() + static_cast<size_t>(x) * stride);
+    });
+    horizontal_min(ring_row(y));
+    // Row y - sh now has all the rows its shiftable window needs.
+    const int ready = y - sh;
+    if (ready >= y0 && ready < y1) decide_shiftable(ready);
+  }
+  // At the bottom of the image the last rows have a clipped halo.
+  if (sh > 0)
+    for (int y = std::max(y0, yhi - sh); y < y1; ++y) decide_shiftable(y);
+}
+
 }  // namespace
 
 LocalMatcher::LocalMatcher(const LocalMatcherOptions& options) : options_(options) {
   if (auto why = options_.Check(); !why.empty()) throw core::InputError(why);
 }
 
-void LocalMatcher::MatchBoth(const MatchInput& in, cv::Mat* left, cv::Mat* right) const {
-  const CostModel model(options_, in.left, in.right);
+namespace {
+
+enum class Engine { kFastest, kPlaneByPlane };
+
+void MatchBothWith(const LocalMatcherOptions& options, Engine engine, const MatchInput& in,
+                   cv::Mat* left, cv::Mat* right) {
+  const CostModel model(options, in.left, in.right);
   *left = core::MakeInvalidDisparity(in.left.cols, in.left.rows);
   *right = core::MakeInvalidDisparity(in.left.cols, in.left.rows);
-  // Every strip re-aggregates window and shiftable halos: tall enough strips
-  // keep that overhead small while leaving a few strips per thread.
-  constexpr int kStrip = 64;
-  const int strips = (in.left.rows + kStrip - 1) / kStrip;
+  // Every strip re-aggregates window and shiftable halos: one strip per
+  // thread that may run (no halo at all on one thread), none shorter than
+  // kMinStrip rows. Window sums are exact integers, so the partition does
+  // not change the output.
+  constexpr int kMinStrip = 32;
+  const int rows = in.left.rows;
+  const int threads = core::ActiveThreads();
+  const int strip = std::max(kMinStrip, (rows + threads - 1) / threads);
+  const int strips = (rows + strip - 1) / strip;
   const int nd = in.max_disparity - in.min_disparity + 1;
   const int64_t max_sum =
-      static_cast<int64_t>(model.MaxRawTerm()) * options_.window * options_.window;
+      static_cast<int64_t>(model.MaxRawTerm()) * options.window * options.window;
   const bool narrow =
-      options_.cost != LocalCost::kNcc && max_sum < Narrow::kNone && nd < Narrow::kNone;
+      options.cost != LocalCost::kNcc && max_sum < Narrow::kNone && nd < Narrow::kNone;
+  const int dmin = in.min_disparity, dmax = in.max_disparity;
   core::ParallelFor(0, strips, [&](int64_t s) {
-    const int y0 = static_cast<int>(s) * kStrip;
-    const int y1 = std::min(y0 + kStrip, in.left.rows);
-    if (narrow)
-      MatchStrip<Narrow>(model, options_, in.min_disparity, in.max_disparity, y0, y1, *left,
-                         *right);
+    const int y0 = static_cast<int>(s) * strip;
+    const int y1 = std::min(y0 + strip, rows);
+    if (!narrow)
+      MatchStrip<Wide>(model, options, dmin, dmax, y0, y1, *left, *right);
+    else if (engine == Engine::kFastest)
+      MatchStripByPixel(model, options, dmin, dmax, y0, y1, *left, *right);
     else
-      MatchStrip<Wide>(model, options_, in.min_disparity, in.max_disparity, y0, y1, *left, *right);
+      MatchStrip<Narrow>(model, options, dmin, dmax, y0, y1, *left, *right);
   });
+}
+
+}  // namespace
+
+void LocalMatcher::MatchBoth(const MatchInput& in, cv::Mat* left, cv::Mat* right) const {
+  MatchBothWith(options_, Engine::kFastest, in, left, right);
+}
+
+void LocalMatcher::MatchBothPlaneByPlane(const MatchInput& in, cv::Mat* left,
+                                         cv::Mat* right) const {
+  MatchBothWith(options_, Engine::kPlaneByPlane, in, left, right);
 }
 
 MatchResult LocalMatcher::Match(const MatchInput& in) const {

@@ -1,7 +1,8 @@
 // Local window matchers of the study (section 4.9): SAD, SSD, zero-mean NCC
-// and SHD (census transform + Hamming distance). One engine serves all four:
-// a per-disparity raw term aggregated over a square window with running
-// column sums (cost independent of the window size), winner-take-all,
+// and SHD (census transform + Hamming distance). One engine serves all four
+// (in two layouts, see MatchBoth): a per-disparity raw term aggregated over a
+// square window with running column sums (cost independent of the window
+// size), winner-take-all,
 // parabola subpixel refinement, left-right consistency check and optional
 // hole filling. Rows are processed in independent strips in parallel.
 #pragma once
@@ -61,6 +62,12 @@ class LocalMatcher final : public Matcher {
   // Both disparity maps without left-right check or filling (for tests and
   // for methods that build on them): left map, and the right image's map.
   void MatchBoth(const MatchInput& input, cv::Mat* left, cv::Mat* right) const;
+
+  // The same two maps from the plane-by-plane engine (one disparity's cost
+  // row across the image at a time), which MatchBoth replaces by a faster
+  // pixel-by-pixel one whenever the window sums fit in 16 bits. Tests check
+  // that both agree bit for bit.
+  void MatchBothPlaneByPlane(const MatchInput& input, cv::Mat* left, cv::Mat* right) const;
 
  private:
   LocalMatcherOptions options_;

@@ -173,5 +173,62 @@ TEST(LocalRegression, BothRawMapsAreBitIdenticalToTheReference) {
   }
 }
 
+// The pixel-by-pixel engine that MatchBoth runs for 16-bit window sums
+// against the plane-by-plane one, on random images with flat patches (for
+// the texture and uniqueness tests), for every cost it serves and the
+// options that take its other paths: both maps bit for bit.
+TEST(LocalRegression, PixelEngineMatchesPlaneEngineOnRandomImages) {
+  cv::RNG rng(20261218);
+  struct Options {
+    std::string matcher;
+    LocalCost cost;
+    std::map<std::string, std::string> params;
+  };
+  const std::vector<Options> options = {
+      {"sad", LocalCost::kSad, {}},
+      {"sad", LocalCost::kSad, {{"shiftable", "0"}, {"uniqueness", "0"}, {"texture", "0"}}},
+      {"sad", LocalCost::kSad, {{"window", "3"}, {"shiftable", "5"}, {"texture", "6"}}},
+      {"sad",
+       LocalCost::kSad,
+       {{"use_color", "true"}, {"prefilter_cap", "0"}, {"truncation", "40"}}},
+      {"ssd", LocalCost::kSsd, {}},
+      {"ssd", LocalCost::kSsd, {{"window", "5"}, {"shiftable", "1"}, {"subpixel", "false"}}},
+      {"shd", LocalCost::kCensus, {}},
+      {"shd", LocalCost::kCensus, {{"window", "7"}, {"census_width", "5"}, {"census_height", "3"}}},
+  };
+  for (int trial = 0; trial < 3; ++trial) {
+    // Odd sizes, and ranges on both sides of the 32-disparity lane block.
+    const int w = 67 + 31 * trial, h = 41 + 7 * trial;
+    const int dmin = 3 * trial, dmax = dmin + 20 + 17 * trial;
+    // Two fronto-parallel layers (a near square over the background) seen
+    // with noise, and one flat patch.
+    cv::Mat left(h, w, CV_8UC3), right(h, w, CV_8UC3), noise(h, w, CV_16SC3);
+    rng.fill(left, cv::RNG::UNIFORM, 0, 256);
+    left(cv::Rect(w / 5, h / 2, w / 6, h / 3)).setTo(cv::Scalar(90, 90, 90));
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool near = x > w / 2 && x < 3 * w / 4 && y > h / 4 && y < 3 * h / 4;
+        const int d = near ? dmax - 2 : dmin + 4;
+        right.at<cv::Vec3b>(y, x) = left.at<cv::Vec3b>(y, std::min(x + d, w - 1));
+      }
+    rng.fill(noise, cv::RNG::NORMAL, 0, 6);
+    cv::add(right, noise, right, cv::noArray(), CV_8UC3);
+    for (const Options& o : options) {
+      core::ParamSet params = MatcherRegistry::Global().Params(o.matcher);
+      for (const auto& [k, v] : o.params) params.Set(k, v);
+      const LocalMatcher m(LocalMatcherOptionsFromParams(o.cost, params));
+      const MatchInput in{left, right, dmin, dmax};
+      cv::Mat fast_left, fast_right, plane_left, plane_right;
+      m.MatchBoth(in, &fast_left, &fast_right);
+      m.MatchBothPlaneByPlane(in, &plane_left, &plane_right);
+      std::string what = "trial " + std::to_string(trial) + ", " + o.matcher;
+      for (const auto& [k, v] : o.params) what += " " + k + "=" + v;
+      EXPECT_GT(cv::countNonZero(fast_left == fast_left), w * h / 4) << what;
+      EXPECT_EQ(HashDisparity(fast_left), HashDisparity(plane_left)) << what << ", left";
+      EXPECT_EQ(HashDisparity(fast_right), HashDisparity(plane_right)) << what << ", right";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace thirdeye::matchers
