@@ -732,9 +732,12 @@ void MatchStrip(const CostModel& model, const LocalMatcherOptions& opt, int dmin
   for (int y = std::max(y0, yhi - sh); y < y1; ++y) decide(y);
 }
 
-// Disparities per block of the narrow engine. Each pixel's run of costs is
-// padded to a multiple of this; lanes past the range are scratch that no
-// decision reads.
+// Disparities per block of the narrow engine. Pixels' runs of nd costs are
+// packed back to back (no padding, so the buffers are no larger than the
+// plane engine's); the last block of a run reaches into the next pixel's
+// lanes, which every decision masks out, and is written before that pixel's
+// own values are (pixels go left to right), with one block of slack at the
+// end of each row.
 constexpr int kLaneBlock = 32;
 
 // kLaneBlock consecutive disparities of one pixel as one vector (the
@@ -801,8 +804,9 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
   const int r = opt.window / 2;
   const int nd = dmax - dmin + 1;
   const int sh = opt.shiftable;
-  const int stride = (nd + kLaneBlock - 1) / kLaneBlock * kLaneBlock;
-  const size_t row_len = static_cast<size_t>(w) * stride;
+  const int stride = nd;
+  const int blocks_len = (nd + kLaneBlock - 1) / kLaneBlock * kLaneBlock;
+  const size_t row_len = static_cast<size_t>(w) * stride + kLaneBlock;
   auto clamp_y = [h](int y) { return std::clamp(y, 0, h - 1); };
   const int ylo = std::max(y0 - sh, 0), yhi = std::min(y1 + sh, h);
   const int ring = 2 * sh + 1;
@@ -810,13 +814,13 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
   buf.colsum.assign(row_len, 0);
   buf.ring.resize(sh > 0 ? static_cast<size_t>(ring) * row_len : 0);
   buf.window.resize(sh > 0 ? row_len : 0);
-  buf.run.resize(stride);
-  buf.cost.resize(stride);
+  buf.run.resize(blocks_len);
+  buf.cost.resize(blocks_len);
   // The right view's winners, reversed (entry w - 1 - x for right pixel x)
   // so that the right pixels one left pixel reaches are contiguous in d;
   // entries past w - 1 stand for right pixels left of the image and stay
   // unused.
-  const size_t right_len = static_cast<size_t>(w) + dmin + stride;
+  const size_t right_len = static_cast<size_t>(w) + dmin + blocks_len;
   buf.rbest.resize(right_len);
   buf.rindex.resize(right_len);
   C* colsum = buf.colsum.data();
@@ -900,7 +904,7 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
   // MatchStrip pads): emit(x, sums), with x < d masked.
   auto window_sums = [&](auto&& emit) {
     C* run = buf.run.data();
-    std::fill(run, run + stride, C{0});
+    std::fill(run, run + blocks_len, C{0});
     for (int k = -r; k <= r; ++k) {
       const C* c = colsum + static_cast<size_t>(std::clamp(k, 0, w - 1)) * stride;
       for (int i0 = 0; i0 < stride; i0 += kLaneBlock) {

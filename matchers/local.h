@@ -1,10 +1,10 @@
 // Local window matchers of the study (section 4.9): SAD, SSD, zero-mean NCC
 // and SHD (census transform + Hamming distance). One engine serves all four
-// (in two layouts, see MatchBoth): a per-disparity raw term aggregated over a
-// square window with running column sums (cost independent of the window
-// size), winner-take-all,
-// parabola subpixel refinement, left-right consistency check and optional
-// hole filling. Rows are processed in independent strips in parallel.
+// (in two layouts, see MatchBothPlaneByPlane): a per-disparity raw term
+// aggregated over a square window with running column sums (cost independent
+// of the window size), winner-take-all, parabola subpixel refinement,
+// left-right consistency check and optional hole filling. Rows are processed
+// in independent strips in parallel.
 #pragma once
 
 #include <string>
