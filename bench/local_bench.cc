@@ -2,9 +2,10 @@
 // in the same process and on one thread each. Every benchmark reports the
 // counter `ratio_vs_stereobm` = (our time) / (StereoBM 9x9 time, 64 disparities),
 // from wall-clock medians, and `cpu_ratio_vs_stereobm` from process CPU time
-// (the steadier figure when other jobs share the machine).
+// (the steadier figure when other jobs share the machine). Notes, profile and
+// the figures the README quotes: results/bench/local_bench.md.
 //
-//   build/bin/local_bench --benchmark_out=results/bench/local_bench.json
+//   build/bin/local_bench --benchmark_repetitions=5 --benchmark_out=results/bench/local_bench.json
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
