@@ -218,7 +218,7 @@ class CostModel {
     }
   }
 
-  // The same update with the disparity innermost, for the narrow engine:
+  // The same update with the disparity innermost, for the pixel engine:
   // col[x * stride + di] += raw(y_in, x, dmin + di) - raw(y_out, x, dmin + di)
   // for di in [0, nd) (y_out < 0: add only). Each pixel's nd terms then read
   // a contiguous run of a reversed right row, so the loop over di vectorises.
@@ -259,7 +259,7 @@ class CostModel {
       case LocalCost::kNcc:
         break;
     }
-    THIRDEYE_CHECK_MSG(false, "the narrow engine serves sad, ssd and shd only");
+    THIRDEYE_CHECK_MSG(false, "the pixel engine serves sad, ssd and shd only");
   }
 
   // Costs of row y at disparity d for x >= d from the window sums (x < d is
@@ -732,7 +732,7 @@ void MatchStrip(const CostModel& model, const LocalMatcherOptions& opt, int dmin
   for (int y = std::max(y0, yhi - sh); y < y1; ++y) decide(y);
 }
 
-// Disparities per block of the narrow engine. Pixels' runs of nd costs are
+// Disparities per block of the pixel engine. Pixels' runs of nd costs are
 // packed back to back (no padding, so the buffers are no larger than the
 // plane engine's); the last block of a run reaches into the next pixel's
 // lanes, which every decision masks out, and is written before that pixel's
@@ -784,12 +784,12 @@ inline void CopyLanes(const uint16_t* src, int len, uint16_t* dst) {
   }
 }
 
-// Working rows of one strip of the narrow engine (see MatchStripByPixel).
+// Working rows of one strip of the pixel engine (see MatchStripByPixel).
 struct ByPixelBuffers {
   std::vector<uint16_t> colsum, ring, window, run, cost, rbest, rindex;
 };
 
-// The narrow engine: sad, ssd and shd whenever every window sum fits below
+// The pixel-by-pixel engine: sad, ssd and shd whenever every window sum fits below
 // 65535. The same costs, winners and tie-breaks as MatchStrip, with the
 // disparity innermost: each pixel's nd costs are contiguous uint16_t, so
 // column sums, window sums (one add and one subtract per pixel as the window
