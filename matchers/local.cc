@@ -784,6 +784,15 @@ inline void CopyLanes(const uint16_t* src, int len, uint16_t* dst) {
   }
 }
 
+// n values of `storage` starting on a 64-byte boundary: a vector block that
+// straddles two cache lines costs two accesses, and where the heap happens
+// to place a row would otherwise decide the speed.
+inline uint16_t* Aligned64(std::vector<uint16_t>& storage, size_t n) {
+  storage.resize(n + 32);
+  const uintptr_t at = reinterpret_cast<uintptr_t>(storage.data());
+  return storage.data() + ((64 - at % 64) % 64) / sizeof(uint16_t);
+}
+
 // Working rows of one strip of the pixel engine (see MatchStripByPixel).
 struct ByPixelBuffers {
   std::vector<uint16_t> colsum, ring, window, run, cost, rbest, rindex;
@@ -811,19 +820,19 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
   const int ylo = std::max(y0 - sh, 0), yhi = std::min(y1 + sh, h);
   const int ring = 2 * sh + 1;
   thread_local ByPixelBuffers buf;
-  buf.colsum.assign(row_len, 0);
-  buf.ring.resize(sh > 0 ? static_cast<size_t>(ring) * row_len : 0);
-  buf.window.resize(sh > 0 ? row_len : 0);
-  buf.run.resize(blocks_len);
-  buf.cost.resize(blocks_len);
+  C* const colsum = Aligned64(buf.colsum, row_len);
+  std::fill(colsum, colsum + row_len, C{0});
+  C* const ring_rows = Aligned64(buf.ring, sh > 0 ? static_cast<size_t>(ring) * row_len : 0);
+  C* const window_row = Aligned64(buf.window, sh > 0 ? row_len : 0);
+  C* const run = Aligned64(buf.run, blocks_len);
+  C* const cost_row = Aligned64(buf.cost, blocks_len);
   // The right view's winners, reversed (entry w - 1 - x for right pixel x)
   // so that the right pixels one left pixel reaches are contiguous in d;
   // entries past w - 1 stand for right pixels left of the image and stay
   // unused.
   const size_t right_len = static_cast<size_t>(w) + dmin + blocks_len;
-  buf.rbest.resize(right_len);
-  buf.rindex.resize(right_len);
-  C* colsum = buf.colsum.data();
+  C* const rbest = Aligned64(buf.rbest, right_len);
+  C* const rindex = Aligned64(buf.rindex, right_len);
   for (int k = -r; k <= r; ++k)
     model.UpdateColumnsByPixel(clamp_y(ylo + k), -1, dmin, nd, stride, colsum);
   const float uniq = 1.0f + static_cast<float>(opt.uniqueness) / 100.0f;
@@ -840,8 +849,8 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
     // Right pixel x - d sees left pixel x at d; its candidates arrive in
     // increasing d, so strict < keeps the first minimum.
     const size_t at = static_cast<size_t>(w - 1 - x + dmin);
-    C* rb = buf.rbest.data() + at;
-    C* ri = buf.rindex.data() + at;
+    C* rb = rbest + at;
+    C* ri = rindex + at;
     for (int i0 = 0; i0 < stride; i0 += kLaneBlock) {
       Lanes cost, best, index;
       Load(cost, c + i0);
@@ -889,13 +898,13 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
     out = keep ? d : out;
   };
   auto begin_row = [&] {
-    std::fill(buf.rbest.begin(), buf.rbest.end(), kNone);
-    std::fill(buf.rindex.begin(), buf.rindex.end(), kNone);
+    std::fill(rbest, rbest + right_len, kNone);
+    std::fill(rindex, rindex + right_len, kNone);
   };
   auto end_row = [&](int y) {
     float* rout = right_disp.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
-      const C i = buf.rindex[w - 1 - x];
+      const C i = rindex[w - 1 - x];
       rout[x] = i != kNone ? static_cast<float>(dmin + i) : kNaN;
     }
   };
@@ -903,7 +912,6 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
   // Window sums of the current row, pixel by pixel (borders replicated, as
   // MatchStrip pads): emit(x, sums), with x < d masked.
   auto window_sums = [&](auto&& emit) {
-    C* run = buf.run.data();
     std::fill(run, run + blocks_len, C{0});
     for (int k = -r; k <= r; ++k) {
       const C* c = colsum + static_cast<size_t>(std::clamp(k, 0, w - 1)) * stride;
@@ -916,7 +924,7 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
     }
     for (int x = 0; x < w; ++x) {
       if (x < dmax) {
-        C* masked = buf.cost.data();
+        C* masked = cost_row;
         CopyLanes(run, stride, masked);
         mask_left_border(x, masked);
         emit(x, static_cast<const C*>(masked));
@@ -936,12 +944,12 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
     }
   };
 
-  // Shiftable windows: each row's window sums (buf.window) are reduced to
+  // Shiftable windows: each row's window sums (window_row) are reduced to
   // their minimum over x within sh, kept in a ring of 2 sh + 1 rows; the
   // decided row then takes the minimum of those over the rows within sh.
-  auto ring_row = [&](int y) { return buf.ring.data() + static_cast<size_t>(y % ring) * row_len; };
+  auto ring_row = [&](int y) { return ring_rows + static_cast<size_t>(y % ring) * row_len; };
   auto horizontal_min = [&](C* dst) {
-    const C* row = buf.window.data();
+    const C* row = window_row;
     for (int x = 0; x < w; ++x) {
       const int xa = std::max(x - sh, 0), xb = std::min(x + sh, w - 1);
       MinOfStrided(row + static_cast<size_t>(xa) * stride, xb - xa + 1, stride, stride,
@@ -953,7 +961,7 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
     begin_row();
     const int ya = std::max(y - sh, ylo), yb = std::min(y + sh, yhi - 1);
     for (int yy = ya; yy <= yb; ++yy) rows[yy - ya] = ring_row(yy);
-    C* c = buf.cost.data();
+    C* c = cost_row;
     for (int x = 0; x < w; ++x) {
       MinOfRows(rows.data(), yb - ya + 1, static_cast<size_t>(x) * stride, stride, c);
       // Pixels left of d have no match at d, whatever window they borrow.
@@ -973,7 +981,7 @@ void MatchStripByPixel(const CostModel& model, const LocalMatcherOptions& opt, i
       continue;
     }
     window_sums([&](int x, const C* a) {
-      CopyLanes(a, stride, buf.window.data() + static_cast<size_t>(x) * stride);
+      CopyLanes(a, stride, window_row + static_cast<size_t>(x) * stride);
     });
     horizontal_min(ring_row(y));
     // Row y - sh now has all the rows its shiftable window needs.
