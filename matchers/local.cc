@@ -1023,10 +1023,10 @@ LocalMatcher::LocalMatcher(const LocalMatcherOptions& options) : options_(option
 
 namespace {
 
-enum class Engine { kFastest, kPlaneByPlane };
+enum class EngineChoice { kFastest, kPlaneByPlane, kPixelByPixel };
 
-void MatchBothWith(const LocalMatcherOptions& options, Engine engine, const MatchInput& in,
-                   cv::Mat* left, cv::Mat* right) {
+void MatchBothByEngine(const LocalMatcherOptions& options, EngineChoice engine,
+                       const MatchInput& in, cv::Mat* left, cv::Mat* right) {
   const CostModel model(options, in.left, in.right);
   *left = core::MakeInvalidDisparity(in.left.cols, in.left.rows);
   *right = core::MakeInvalidDisparity(in.left.cols, in.left.rows);
@@ -1044,13 +1044,20 @@ void MatchBothWith(const LocalMatcherOptions& options, Engine engine, const Matc
       static_cast<int64_t>(model.MaxRawTerm()) * options.window * options.window;
   const bool narrow =
       options.cost != LocalCost::kNcc && max_sum < Narrow::kNone && nd < Narrow::kNone;
+  // The pixel engine works in blocks of kLaneBlock disparities: it beats the
+  // plane engine when the blocks are full or many (one thread, sad on v2
+  // teddy's images: 0.78x at 64 disparities, 0.63x at 96, 0.97x at 68) and
+  // loses on short ranges that leave a block part-empty (2.2-2.4x at 16-24
+  // disparities, 1.4-1.7x at 36-60).
+  const bool by_pixel = nd % kLaneBlock == 0 || nd > 2 * kLaneBlock;
   const int dmin = in.min_disparity, dmax = in.max_disparity;
   core::ParallelFor(0, strips, [&](int64_t s) {
     const int y0 = static_cast<int>(s) * strip;
     const int y1 = std::min(y0 + strip, rows);
     if (!narrow)
       MatchStrip<Wide>(model, options, dmin, dmax, y0, y1, *left, *right);
-    else if (engine == Engine::kFastest)
+    else if (engine == EngineChoice::kPixelByPixel ||
+             (engine == EngineChoice::kFastest && by_pixel))
       MatchStripByPixel(model, options, dmin, dmax, y0, y1, *left, *right);
     else
       MatchStrip<Narrow>(model, options, dmin, dmax, y0, y1, *left, *right);
@@ -1060,12 +1067,15 @@ void MatchBothWith(const LocalMatcherOptions& options, Engine engine, const Matc
 }  // namespace
 
 void LocalMatcher::MatchBoth(const MatchInput& in, cv::Mat* left, cv::Mat* right) const {
-  MatchBothWith(options_, Engine::kFastest, in, left, right);
+  MatchBothByEngine(options_, EngineChoice::kFastest, in, left, right);
 }
 
-void LocalMatcher::MatchBothPlaneByPlane(const MatchInput& in, cv::Mat* left,
-                                         cv::Mat* right) const {
-  MatchBothWith(options_, Engine::kPlaneByPlane, in, left, right);
+void LocalMatcher::MatchBothWith(LocalMatcher::Engine engine, const MatchInput& in, cv::Mat* left,
+                                 cv::Mat* right) const {
+  MatchBothByEngine(
+      options_,
+      engine == Engine::kPixelByPixel ? EngineChoice::kPixelByPixel : EngineChoice::kPlaneByPlane,
+      in, left, right);
 }
 
 MatchResult LocalMatcher::Match(const MatchInput& in) const {

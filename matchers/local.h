@@ -1,6 +1,6 @@
 // Local window matchers of the study (section 4.9): SAD, SSD, zero-mean NCC
 // and SHD (census transform + Hamming distance). One engine serves all four
-// (in two layouts, see MatchBothPlaneByPlane): a per-disparity raw term
+// (in two layouts, see MatchBothWith): a per-disparity raw term
 // aggregated over a square window with running column sums (cost independent
 // of the window size), winner-take-all, parabola subpixel refinement,
 // left-right consistency check and optional hole filling. Rows are processed
@@ -70,11 +70,13 @@ class LocalMatcher final : public Matcher {
   // for methods that build on them): left map, and the right image's map.
   void MatchBoth(const MatchInput& input, cv::Mat* left, cv::Mat* right) const;
 
-  // The same two maps from the plane-by-plane engine (one disparity's cost
-  // row across the image at a time), which MatchBoth replaces by a faster
-  // pixel-by-pixel one whenever the window sums fit in 16 bits. Tests check
-  // that both agree bit for bit.
-  void MatchBothPlaneByPlane(const MatchInput& input, cv::Mat* left, cv::Mat* right) const;
+  // The same two maps from one engine: plane by plane (one disparity's cost
+  // row across the image at a time), or pixel by pixel (each pixel's costs
+  // over d together; only where the window sums fit in 16 bits, else plane
+  // by plane). MatchBoth takes the faster for the range. Tests check that
+  // both agree bit for bit.
+  enum class Engine { kPlaneByPlane, kPixelByPixel };
+  void MatchBothWith(Engine engine, const MatchInput& input, cv::Mat* left, cv::Mat* right) const;
 
  private:
   LocalMatcherOptions options_;

@@ -233,8 +233,8 @@ TEST(LocalRegression, PixelEngineMatchesPlaneEngineOnRandomImages) {
       const LocalMatcher m(LocalMatcherOptionsFromParams(o.cost, params));
       const MatchInput in{left, right, dmin, dmax};
       cv::Mat fast_left, fast_right, plane_left, plane_right;
-      m.MatchBoth(in, &fast_left, &fast_right);
-      m.MatchBothPlaneByPlane(in, &plane_left, &plane_right);
+      m.MatchBothWith(LocalMatcher::Engine::kPixelByPixel, in, &fast_left, &fast_right);
+      m.MatchBothWith(LocalMatcher::Engine::kPlaneByPlane, in, &plane_left, &plane_right);
       std::string what = "trial " + std::to_string(trial) + ", " + o.matcher;
       for (const auto& [k, v] : o.params) what += " " + k + "=" + v;
       EXPECT_GT(cv::countNonZero(fast_left == fast_left), w * h / 4) << what;
