@@ -89,9 +89,12 @@ class TranslatedWindowSearch {
   void SearchRow(int y, const std::vector<Pixel>& pixels, std::vector<Verdict>& verdicts) const {
     const size_t n = pixels.size();
     const size_t row_start = static_cast<size_t>(y) * w_;
-    std::vector<Probe> first(n);
+    // Per-thread buffers, reused from row to row.
+    thread_local std::vector<Probe> first, probes;
+    thread_local std::vector<size_t> open;
+    first.resize(n);
     for (size_t k = 0; k < n; ++k) first[k] = Locate(pixels[k].at_zero);
-    std::vector<size_t> open;
+    open.clear();
     constexpr size_t kAhead = 32;  // pixels between a word's fetch and its use
     for (size_t k = 0; k < std::min(n, kAhead); ++k) Prefetch(first[k]);
     for (size_t k = 0; k < n; ++k) {
@@ -106,7 +109,7 @@ class TranslatedWindowSearch {
     // open pixels ahead of their comparison.
     constexpr size_t kOpenAhead = 4;
     const size_t others = deltas_.size() - 1;
-    std::vector<Probe> probes((kOpenAhead + 1) * others);
+    probes.resize((kOpenAhead + 1) * others);
     auto slot = [&](size_t j) { return probes.data() + (j % (kOpenAhead + 1)) * others; };
     auto locate_others = [&](size_t j) {
       Probe* out = slot(j);
@@ -330,8 +333,11 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
     RowSums sums;  // local, so that the compiler keeps it in registers
     // The counted pixels with a disparity go to the search; whether each
     // is defined (its point inside the third view) is kept for the counts.
-    std::vector<TranslatedWindowSearch::Pixel> searched;
-    std::vector<uchar> searched_defined;
+    thread_local std::vector<TranslatedWindowSearch::Pixel> searched;
+    thread_local std::vector<uchar> searched_defined;
+    thread_local std::vector<TranslatedWindowSearch::Verdict> verdicts;
+    searched.clear();
+    searched_defined.clear();
     for (int x = 0; x < w; ++x) {
       if (!is_counted[x] && !keep_images) continue;
       const float dv = d[x];
@@ -369,7 +375,7 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
       searched.push_back({x, dv, ray, p});
       searched_defined.push_back(defined);
     }
-    std::vector<TranslatedWindowSearch::Verdict> verdicts(searched.size());
+    verdicts.resize(searched.size());
     search.SearchRow(y, searched, verdicts);
     for (size_t k = 0; k < searched.size(); ++k) {
       const int x = searched[k].x;
