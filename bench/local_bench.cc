@@ -20,6 +20,7 @@
 #include "core/image.h"
 #include "core/parallel.h"
 #include "io/middlebury.h"
+#include "matchers/local.h"
 #include "matchers/registry.h"
 
 namespace thirdeye::bench {
@@ -134,8 +135,45 @@ void BM_Shd_9x9_Plain(benchmark::State& s) {
 }
 void BM_Ncc(benchmark::State& s) { RunMatcher(s, "ncc", {}); }
 
+// Which engine MatchBoth should take for a range: sad at its defaults on
+// teddy's images over range(0) disparities, the pixel engine's CPU time over
+// the plane engine's, the two timed alternately in this process
+// (`pixel_over_plane`; MatchBoth takes the pixel engine where it is < 1).
+void BM_SadEngines(benchmark::State& state) {
+  const Pair& p = Teddy();
+  if (!p.ok) {
+    state.SkipWithError("teddy not found below THIRDEYE_DATA");
+    return;
+  }
+  core::ThreadLimit one(1);
+  const matchers::LocalMatcher m(matchers::LocalDefaults(matchers::LocalCost::kSad));
+  const matchers::MatchInput in{p.left, p.right, 0, static_cast<int>(state.range(0)) - 1};
+  double pixel = 0, plane = 0;
+  cv::Mat l, r;
+  for (auto _ : state) {
+    std::clock_t c = std::clock();
+    m.MatchBothWith(matchers::LocalMatcher::Engine::kPixelByPixel, in, &l, &r);
+    pixel += static_cast<double>(std::clock() - c);
+    c = std::clock();
+    m.MatchBothWith(matchers::LocalMatcher::Engine::kPlaneByPlane, in, &l, &r);
+    plane += static_cast<double>(std::clock() - c);
+  }
+  state.counters["pixel_over_plane"] = pixel / plane;
+}
+
 BENCHMARK(BM_StereoBM_9x9)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Sad_9x9)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SadEngines)
+    ->Arg(16)
+    ->Arg(20)
+    ->Arg(36)
+    ->Arg(60)
+    ->Arg(64)
+    ->Arg(68)
+    ->Arg(80)
+    ->Arg(96)
+    ->Arg(128)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Sad_9x9_Plain)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Shd)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Shd_9x9_Plain)->Unit(benchmark::kMillisecond);
