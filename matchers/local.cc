@@ -1048,7 +1048,7 @@ void MatchBothByEngine(const LocalMatcherOptions& options, EngineChoice engine,
   // plane engine when the blocks are full or many (one thread, sad on v2
   // teddy's images: 0.78x at 64 disparities, 0.63x at 96, 0.97x at 68) and
   // loses on short ranges that leave a block part-empty (2.2-2.4x at 16-24
-  // disparities, 1.4-1.7x at 36-60).
+  // disparities, 1.4-1.7x at 36-60; local_bench's BM_SadEngines).
   const bool by_pixel = nd % kLaneBlock == 0 || nd > 2 * kLaneBlock;
   const int dmin = in.min_disparity, dmax = in.max_disparity;
   core::ParallelFor(0, strips, [&](int64_t s) {
