@@ -106,7 +106,14 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
 
   std::vector<double> rhos, taus, pe_all, gt_all;
   std::vector<PairTally> tallies;
-  PairTally band_tallies[std::size(kGapBands)];
+  for (size_t b = 0; b < std::size(kGapBands); ++b) {
+    ValidationReport::GapBand band;
+    band.from = kGapBands[b];
+    band.to =
+        b + 1 < std::size(kGapBands) ? kGapBands[b + 1] : std::numeric_limits<double>::infinity();
+    rep.by_gap.push_back(band);
+  }
+  std::vector<double> band_agree(rep.by_gap.size(), 0.0);
   int64_t same_best = 0;
   for (const auto& f : frame_order) {
     const auto& es = by_frame[f];
@@ -134,13 +141,10 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
     a.decisive_pairs = tally.pairs;
     a.decisive_agreement = tally.pairs ? tally.agree / tally.pairs : kNaN;
     tallies.push_back(tally);
-    for (size_t b = 0; b < std::size(kGapBands); ++b) {
-      const PairTally band =
-          TallyPairs(es, kGapBands[b],
-                     b + 1 < std::size(kGapBands) ? kGapBands[b + 1]
-                                                  : std::numeric_limits<double>::infinity());
-      band_tallies[b].pairs += band.pairs;
-      band_tallies[b].agree += band.agree;
+    for (size_t b = 0; b < rep.by_gap.size(); ++b) {
+      const PairTally band = TallyPairs(es, rep.by_gap[b].from, rep.by_gap[b].to);
+      rep.by_gap[b].pairs += band.pairs;
+      band_agree[b] += band.agree;
     }
     if (std::isfinite(a.spearman)) rhos.push_back(a.spearman);
     if (std::isfinite(a.kendall)) taus.push_back(a.kendall);
@@ -160,15 +164,8 @@ ValidationReport ValidateMetric(const std::vector<ValidationEntry>& all,
   rep.pairs = static_cast<int64_t>(pe_all.size());
   rep.best_agreement = double(same_best) / rep.frames.size();
   SummarizeDecisivePairs(tallies, o, rep);
-  for (size_t b = 0; b < std::size(kGapBands); ++b) {
-    ValidationReport::GapBand band;
-    band.from = kGapBands[b];
-    band.to =
-        b + 1 < std::size(kGapBands) ? kGapBands[b + 1] : std::numeric_limits<double>::infinity();
-    band.pairs = band_tallies[b].pairs;
-    band.agreement = band.pairs ? band_tallies[b].agree / band.pairs : kNaN;
-    rep.by_gap.push_back(band);
-  }
+  for (size_t b = 0; b < rep.by_gap.size(); ++b)
+    rep.by_gap[b].agreement = rep.by_gap[b].pairs ? band_agree[b] / rep.by_gap[b].pairs : kNaN;
 
   // Means over frames of the entries present in every counted frame.
   std::vector<double> mean_pe, mean_gt;
@@ -212,6 +209,12 @@ std::string Short(double v) {
   return s.str();
 }
 }  // namespace
+
+std::string GapBandName(const ValidationReport::GapBand& band) {
+  auto whole = [](double v) { return std::to_string(static_cast<long long>(v)); };
+  return std::isfinite(band.to) ? whole(band.from) + "-" + whole(band.to)
+                                : ">= " + whole(band.from);
+}
 
 std::string DescribeDecisiveAgreement(const ValidationReport& r) {
   if (r.decisive_pairs == 0 || !std::isfinite(r.decisive_agreement))

@@ -88,6 +88,9 @@ struct ValidationReport {
 // bad1; the last band is open above.
 inline constexpr double kGapBands[] = {0, 1, 2, 3, 5, 10};
 
+// A band as "2-3" or ">= 10".
+std::string GapBandName(const ValidationReport::GapBand& band);
+
 // Throws InputError if there are no frames with at least two entries, or an
 // entry appears twice in one frame.
 ValidationReport ValidateMetric(const std::vector<ValidationEntry>& entries,

@@ -99,6 +99,8 @@ TEST(Validation, AgreementByGapHandComputed) {
   EXPECT_EQ(r.by_gap[4].pairs + r.by_gap[5].pairs, r.decisive_pairs);
   EXPECT_EQ(ToJson(r)["by_gap"][4]["pairs"], 2);
   EXPECT_TRUE(ToJson(r)["by_gap"][5]["to"].is_null());
+  EXPECT_EQ(GapBandName(r.by_gap[2]), "2-3");
+  EXPECT_EQ(GapBandName(r.by_gap[5]), ">= 10");
 }
 
 TEST(Validation, DecisivePairsOfACoinGiveOneHalf) {

@@ -136,10 +136,6 @@ std::string RuleText(const ReportData& d, const eval::TrustRule& rule) {
          eval::Describe(d.maps) + ".";
 }
 
-std::string BandName(const eval::ValidationReport::GapBand& b) {
-  return std::isfinite(b.to) ? Fmt(b.from, 0) + "-" + Fmt(b.to, 0) : ">= " + Fmt(b.from, 0);
-}
-
 // One row per case: agreement (pairs) in each gap band of the primary metric.
 Table ResolutionTable(const ReportData& d, const ValidationSection& v) {
   Table t;
@@ -148,7 +144,7 @@ Table ResolutionTable(const ReportData& d, const ValidationSection& v) {
     const auto it = v.primary.find(c);
     if (it == v.primary.end()) continue;
     if (t.header.size() == 1)
-      for (const auto& b : it->second.by_gap) t.header.push_back(BandName(b) + " points");
+      for (const auto& b : it->second.by_gap) t.header.push_back(eval::GapBandName(b) + " points");
     std::vector<std::string> row = {c};
     for (const auto& b : it->second.by_gap)
       row.push_back(b.pairs ? Fmt(b.agreement, 2) + " (" + std::to_string(b.pairs) + ")" : "-");
@@ -164,7 +160,7 @@ std::string ResolutionNote() {
          "1 px differ by the band's points (pairs in brackets; a tie in N(t) counts half, 0.5 is "
          "a coin), pooled over the case's frames. Spearman weighs every pair alike, so a case "
          "whose matchers lie within a few points of each other can miss the Spearman target "
-         "while N(t) orders every clearly separated pair.";
+         "while N(t) still orders the clearly separated pairs as ground truth does.";
 }
 
 ValidationSection BuildValidation(const ReportData& d) {

@@ -17,7 +17,6 @@
 // with bootstrap intervals, Pearson r, best-entry agreement, the verdict
 // (can N(t) be trusted here, and which entry wins by each) and paired
 // Wilcoxon tests between entries.
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -147,9 +146,7 @@ void Run(const ValidateArgs& a) {
               rep.decisive_gap, eval::DescribeDecisiveAgreement(rep).c_str());
   std::printf("agreement by ground-truth gap (points of bad1: agreement of pairs):");
   for (const auto& b : rep.by_gap) {
-    const std::string band = std::isfinite(b.to) ? std::to_string(static_cast<int>(b.from)) + "-" +
-                                                       std::to_string(static_cast<int>(b.to))
-                                                 : ">=" + std::to_string(static_cast<int>(b.from));
+    const std::string band = eval::GapBandName(b);
     if (b.pairs)
       std::printf("  %s: %.2f of %lld", band.c_str(), b.agreement, static_cast<long long>(b.pairs));
     else
