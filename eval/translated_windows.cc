@@ -137,40 +137,34 @@ class TranslatedWindowSearch {
     bool inside = false;  // false: outside the third view, so the delta is not tried
   };
 
-  Probe Locate(const ThirdPoint& p) const {
+  // The probe of a projected point (x, y), not inside where the point is
+  // NaN or outside the third view; without branches, so that LocateOthers
+  // can vectorise it.
+  Probe ProbeAt(double x, double y) const {
+    const double cx = ToPhase(x), cy = ToPhase(y);
     Probe q;
-    if (!p.valid) return q;
-    const double cx = ToPhase(p.x), cy = ToPhase(p.y);
-    if (!InsideForBilinear(cx, cy, w3_, h3_)) return q;
-    q.col = static_cast<int>(cx);
-    q.row = static_cast<int>(cy);
-    q.jx = static_cast<int>((cx - q.col) * kPhases);
-    q.jy = static_cast<int>((cy - q.row) * kPhases);
-    q.inside = true;
+    q.inside = InsideForBilinear(cx, cy, w3_, h3_);                   // false for NaN
+    const double sx = q.inside ? cx : 0.0, sy = q.inside ? cy : 0.0;  // no NaN into an int
+    q.col = static_cast<int>(sx);
+    q.row = static_cast<int>(sy);
+    q.jx = static_cast<int>((sx - q.col) * kPhases);
+    q.jy = static_cast<int>((sy - q.row) * kPhases);
     return q;
   }
 
+  Probe Locate(const ThirdPoint& p) const { return p.valid ? ProbeAt(p.x, p.y) : Probe{}; }
+
   // Locate() of every delta but 0 for pixel px of row y, into out[0 ..
-  // deltas - 1): the same probes, in batches the compiler can vectorise.
+  // deltas - 1): the same probes, the projections in batches the compiler
+  // vectorises (ThirdProjector::Points; NaN where not valid).
   void LocateOthers(const Pixel& px, int y, Probe* out) const {
     constexpr int kBatch = 16;
-    constexpr double eps = 1e-6;  // InsideForBilinear's
     const int others = static_cast<int>(deltas_.size()) - 1;
     for (int first = 0; first < others; first += kBatch) {
       const int n = std::min(kBatch, others - first);
       double xs[kBatch], ys[kBatch];
       project_.Points(px.x, y, px.d, deltas_.data() + first + 1, n, px.ray, xs, ys);
-      for (int k = 0; k < n; ++k) {
-        const double cx = ToPhase(xs[k]), cy = ToPhase(ys[k]);
-        const bool inside = cx >= -eps && cy >= -eps && cx <= w3_ - 1 + eps && cy <= h3_ - 1 + eps;
-        const double sx = inside ? cx : 0.0, sy = inside ? cy : 0.0;  // no NaN into an int
-        Probe& q = out[first + k];
-        q.col = static_cast<int>(sx);
-        q.row = static_cast<int>(sy);
-        q.jx = static_cast<int>((sx - q.col) * kPhases);
-        q.jy = static_cast<int>((sy - q.row) * kPhases);
-        q.inside = inside;
-      }
+      for (int k = 0; k < n; ++k) out[first + k] = ProbeAt(xs[k], ys[k]);
     }
   }
 
