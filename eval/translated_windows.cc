@@ -85,6 +85,8 @@ class TranslatedWindowSearch {
     ThirdPoint at_zero;
   };
 
+  const ThirdProjector& projector() const { return project_; }
+
   // The verdicts of `pixels`, all of row y, into `verdicts` (same size).
   void SearchRow(int y, const std::vector<Pixel>& pixels, std::vector<Verdict>& verdicts) const {
     const size_t n = pixels.size();
@@ -300,8 +302,7 @@ class TranslatedWindowSearch {
 // the same for any number of threads.
 PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
                                       const std::vector<cv::Mat>& ref,
-                                      const std::vector<cv::Mat>& thr,
-                                      const core::TripletGeometry& g, const cv::Mat& counted_in,
+                                      const std::vector<cv::Mat>& thr, const cv::Mat& counted_in,
                                       const cv::Mat& disparity, const cv::Mat* zbuf,
                                       double visibility_tolerance, bool keep_images) {
   const int w = disparity.cols, h = disparity.rows, w3 = thr[0].cols, h3 = thr[0].rows,
@@ -311,7 +312,7 @@ PredictionErrorResult ScoreTranslated(const TranslatedWindowSearch& search,
     double sum_sq = 0, sum_value = 0;
   };
   std::vector<RowSums> rows(h);
-  const ThirdProjector project(g);
+  const ThirdProjector& project = search.projector();
   cv::Mat counted = zbuf ? counted_in.clone() : counted_in;  // hidden pixels leave it
   PredictionErrorResult res;
   std::vector<cv::Mat> pred;
@@ -421,7 +422,7 @@ PredictionErrorResult ScoreTranslatedWindows(
     const PhaseCensus* phases, const core::TripletGeometry& g, const PredictionErrorOptions& o,
     const cv::Mat& counted, const cv::Mat& disparity, const cv::Mat* zbuffer) {
   const TranslatedWindowSearch search(thr, ref_words, phases, g, o, disparity.cols, disparity.rows);
-  return ScoreTranslated(search, ref, thr, g, counted, disparity, zbuffer, o.visibility_tolerance,
+  return ScoreTranslated(search, ref, thr, counted, disparity, zbuffer, o.visibility_tolerance,
                          o.keep_images);
 }
 
